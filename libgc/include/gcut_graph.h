@@ -1,0 +1,140 @@
+/*
+ * gcut_graph.h -- s-t max-flow / min-cut graphs (part of gcut.h; include gcut.h).
+ *
+ * Algorithm: Boykov-Kolmogorov (Kolmogorov's thesis ch. 5, sec. 5.2), with tree
+ * reuse for dynamic re-solves (Kohli & Torr, ICCV 2005).  Optional alternatives
+ * (GCUT_ALGO_*), node ordering and two-thread solving are selected by options.
+ *
+ * Memory: see gcut_graph_estimate_bytes(); README.md states bytes per node/arc.
+ */
+#ifndef GCUT_GRAPH_H
+#define GCUT_GRAPH_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct gcut_graph gcut_graph;
+
+/* Node sides of the minimum cut. */
+#define GCUT_SOURCE 0
+#define GCUT_SINK   1
+
+/* Flags for gcut_graph_maxflow. */
+#define GCUT_REUSE_TREES 1  /* re-solve from the previous flow and search trees;
+                               only nodes changed since (or marked) are revisited */
+
+/* Options (gcut_graph_set_option / get_option).  Key + value so new options never
+ * change the ABI.  Values are doubles; integer options are rounded. */
+#define GCUT_OPT_MAX_NODES    1  /* refuse to grow past this many nodes (default: index limit) */
+#define GCUT_OPT_MAX_ARCS     2  /* refuse to grow past this many arcs  (default: index limit) */
+#define GCUT_OPT_MEMORY_LIMIT 3  /* bytes; 0 = none.  Growth beyond fails with GCUT_ELIMIT    */
+#define GCUT_OPT_ALGORITHM    4  /* GCUT_ALGO_* (default GCUT_ALGO_AUTO)                       */
+#define GCUT_OPT_ORDER        5  /* GCUT_ORDER_* node renumbering before solving              */
+#define GCUT_OPT_THREADS      6  /* worker threads for the parallel module (default 1)        */
+
+#define GCUT_ALGO_AUTO 0
+#define GCUT_ALGO_BK   1
+#define GCUT_ALGO_EIBFS 2 /* or another second algorithm; GCUT_EUNSUPPORTED if not built */
+
+#define GCUT_ORDER_NONE 0
+#define GCUT_ORDER_AUTO 1
+#define GCUT_ORDER_BFS  2  /* reverse Cuthill-McKee-like BFS order (core, no package)  */
+#define GCUT_ORDER_AMD  3  /* SuiteSparse AMD (optional module)                          */
+#define GCUT_ORDER_METIS 4 /* SuiteSparse CHOLMOD nested dissection (optional module)    */
+
+/* Create an empty graph.  node_hint/arc_hint are only hints (0 is fine); arcs
+ * count edges, each edge holds two arcs.  a == NULL: malloc. */
+GCUT_API gcut_status gcut_graph_create(gcut_graph **out, gcut_index node_hint,
+                                       gcut_index edge_hint, const gcut_allocator *a);
+GCUT_API void gcut_graph_free(gcut_graph *g);
+
+/* Message of the last failure on g ("" if none).  Never NULL; valid until the
+ * next call on g.  gcut_graph_errmsg(NULL) returns a static text. */
+GCUT_API const char *gcut_graph_errmsg(const gcut_graph *g);
+
+GCUT_API gcut_status gcut_graph_set_option(gcut_graph *g, int option, double value);
+GCUT_API gcut_status gcut_graph_get_option(const gcut_graph *g, int option, double *value);
+
+/* Add n nodes; their ids are first..first+n-1 (first may be NULL). */
+GCUT_API gcut_status gcut_graph_add_nodes(gcut_graph *g, gcut_index n, gcut_index *first);
+GCUT_API gcut_index  gcut_graph_node_count(const gcut_graph *g);
+GCUT_API gcut_index  gcut_graph_edge_count(const gcut_graph *g);
+
+/* Edge i->j with capacity cap and j->i with capacity rev (both >= 0, not NaN; may
+ * be GCUT_INF).  i == j is a no-op (no edge id is assigned: *edge = -1).
+ * *edge (may be NULL) receives the edge id, 0..edge_count-1, in call order. */
+GCUT_API gcut_status gcut_graph_add_edge(gcut_graph *g, gcut_index i, gcut_index j,
+                                         double cap, double rev, gcut_index *edge);
+/* Bulk form: n edges, arrays of length n.  All are checked before any is added. */
+GCUT_API gcut_status gcut_graph_add_edges(gcut_graph *g, size_t n, const gcut_index *i,
+                                          const gcut_index *j, const double *cap,
+                                          const double *rev);
+
+/* Add cap_source to the source->i capacity and cap_sink to i->sink.  Before the
+ * first maxflow both must be >= 0.  After a maxflow, deltas of either sign are
+ * allowed as long as the resulting capacities stay >= 0 (the caller's
+ * responsibility); the node is marked changed for GCUT_REUSE_TREES. */
+GCUT_API gcut_status gcut_graph_add_tweights(gcut_graph *g, gcut_index i,
+                                             double cap_source, double cap_sink);
+GCUT_API gcut_status gcut_graph_add_tweights_bulk(gcut_graph *g, size_t n,
+                                                  const gcut_index *i,
+                                                  const double *cap_source,
+                                                  const double *cap_sink);
+
+/* Change the capacities of an existing edge to new absolute values (>= 0) after
+ * or before a maxflow; for dynamic re-solves.  Its end nodes are marked changed. */
+GCUT_API gcut_status gcut_graph_set_edge_capacity(gcut_graph *g, gcut_index edge,
+                                                  double cap, double rev);
+
+/* Mark node i so that the next GCUT_REUSE_TREES solve revisits it. */
+GCUT_API gcut_status gcut_graph_mark_node(gcut_graph *g, gcut_index i);
+
+/* Compute the maximum flow.  flags: 0 or GCUT_REUSE_TREES (GCUT_EMISUSE before a
+ * first solve is silently treated as a fresh solve: it is not an error).  *flow
+ * (may be NULL) receives the flow value == the minimum cut capacity.
+ * GCUT_EINFINITE if an infinite-capacity path joins source and sink. */
+GCUT_API gcut_status gcut_graph_maxflow(gcut_graph *g, int flags, double *flow);
+
+/* Side of node i in the minimum cut found by the last maxflow: GCUT_SOURCE or
+ * GCUT_SINK; -1 if i is out of range or no maxflow has run. */
+GCUT_API int gcut_graph_segment(const gcut_graph *g, gcut_index i);
+/* All sides at once: out[k] = side of node k, n must equal node_count. */
+GCUT_API gcut_status gcut_graph_get_segments(const gcut_graph *g, unsigned char *out,
+                                             size_t n);
+
+/* Flow on edge e (positive: i->j as added) and residual capacities of both arcs. */
+GCUT_API gcut_status gcut_graph_edge_flow(const gcut_graph *g, gcut_index edge,
+                                          double *flow, double *residual_fwd,
+                                          double *residual_rev);
+/* The last flow value. */
+GCUT_API double gcut_graph_flow(const gcut_graph *g);
+
+/* Bytes currently allocated by g, and a prediction for a graph of the given size
+ * (nodes, edges) that does not allocate anything. */
+GCUT_API size_t gcut_graph_memory_used(const gcut_graph *g);
+GCUT_API gcut_status gcut_graph_estimate_bytes(double nodes, double edges, double *bytes);
+
+/* Reset to an empty graph, keeping the allocated memory. */
+GCUT_API void gcut_graph_reset(gcut_graph *g);
+
+/* ---- DIMACS max-flow format --------------------------------------------------
+ * Reads "p max N M", "n ID s|t", "a U V CAP" lines ("c" comments).  Errors are
+ * GCUT_EPARSE with "name:line:col: message" in gcut_graph_errmsg(*out) -- or, if
+ * *out is NULL on return, in errbuf (errbuf_len bytes; may be 0).  The source and
+ * sink nodes become t-links; *out is a new graph with N-2 nodes and
+ * node_map[k] = graph node of DIMACS node k+1 (-1 for s and t), node_map may be
+ * NULL, else the caller frees it with the same allocator (free(NULL allocator)). */
+GCUT_API gcut_status gcut_dimacs_parse(gcut_graph **out, const char *text, size_t len,
+                                       const char *name, const gcut_allocator *a,
+                                       char *errbuf, size_t errbuf_len);
+GCUT_API gcut_status gcut_dimacs_read_file(gcut_graph **out, const char *path,
+                                           const gcut_allocator *a, char *errbuf,
+                                           size_t errbuf_len);
+/* Write the minimum cut: one line per DIMACS node "n ID 0|1" (0 = source side). */
+GCUT_API gcut_status gcut_dimacs_write_cut(const gcut_graph *g, const char *path);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* GCUT_GRAPH_H */
