@@ -85,6 +85,10 @@ all: lib $(ALL_TARGETS)
 deps:
 	@scripts/install-deps.sh
 
+demo: deps
+	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory demo-run
+
 test: deps
 	@$(MAKE) --no-print-directory all
 	@$(MAKE) --no-print-directory -k $(TEST_TARGETS) && echo "make test: all passed"
