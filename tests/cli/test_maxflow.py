@@ -1,0 +1,176 @@
+"""`gcut maxflow`: flows and cuts against networkx, errors with file:line:col."""
+import os
+import random
+import re
+
+import networkx as nx
+import pytest
+
+from conftest import run
+
+
+def random_dimacs(rng, n, m, cap_hi=20, inf_frac=0.0):
+    """A random DIMACS max-flow problem: (text, networkx DiGraph, s, t)."""
+    s, t = 1, n
+    g = nx.DiGraph()
+    g.add_nodes_from(range(1, n + 1))
+    lines = ["c random graph", "p max %d %d" % (n, m), "n %d s" % s, "n %d t" % t]
+    for _ in range(m):
+        u = rng.randint(1, n)
+        v = rng.randint(1, n)
+        while v == u:
+            v = rng.randint(1, n)
+        c = rng.randint(0, cap_hi)
+        lines.append("a %d %d %d" % (u, v, c))
+        if g.has_edge(u, v):
+            g[u][v]["capacity"] += c
+        else:
+            g.add_edge(u, v, capacity=c)
+    return "\n".join(lines) + "\n", g, s, t
+
+
+def read_cut(path):
+    side = {}
+    with open(path) as f:
+        for line in f:
+            p = line.split()
+            if p and p[0] == "n":
+                side[int(p[1])] = int(p[2])
+    return side
+
+
+def cut_capacity(g, side):
+    return sum(d["capacity"] for u, v, d in g.edges(data=True)
+               if side[u] == 0 and side[v] == 1)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_random_flow_and_cut(gcut, tmp_path, seed):
+    rng = random.Random(seed)
+    n = rng.randint(2, 40)
+    m = rng.randint(0, 4 * n)
+    text, g, s, t = random_dimacs(rng, n, m)
+    f = tmp_path / "g.max"
+    f.write_text(text)
+    cut = tmp_path / "g.cut"
+    r = gcut("maxflow", f, "--cut", cut)
+    assert r.rc == 0, r.err
+    want = nx.maximum_flow_value(g, s, t) if g.number_of_edges() else 0
+    got = r.last
+    assert float(got["flow"]) == want
+    assert got["flow"] == str(want)  # integers printed exactly
+    assert float(got["seconds"]) >= 0 and float(got["read_seconds"]) >= 0
+    assert int(got["nodes"]) == n and int(got["arcs"]) == m
+    side = read_cut(cut)
+    assert sorted(side) == list(range(1, n + 1))
+    assert side[s] == 0 and side[t] == 1
+    assert cut_capacity(g, side) == want
+
+
+def test_grid_flow(gcut, tmp_path):
+    """A 30x30 4-connected grid with random t-links, as vision graphs look."""
+    rng = random.Random(7)
+    W = H = 30
+    s, t = W * H + 1, W * H + 2
+    g = nx.DiGraph()
+    lines = []
+    def arc(u, v, c):
+        lines.append("a %d %d %d" % (u, v, c))
+        g.add_edge(u, v, capacity=g[u][v]["capacity"] + c if g.has_edge(u, v) else c)
+    for y in range(H):
+        for x in range(W):
+            p = y * W + x + 1
+            arc(s, p, rng.randint(0, 50))
+            arc(p, t, rng.randint(0, 50))
+            if x + 1 < W:
+                arc(p, p + 1, rng.randint(0, 30)); arc(p + 1, p, rng.randint(0, 30))
+            if y + 1 < H:
+                arc(p, p + W, rng.randint(0, 30)); arc(p + W, p, rng.randint(0, 30))
+    text = "p max %d %d\nn %d s\nn %d t\n" % (W * H + 2, len(lines), s, t) + "\n".join(lines) + "\n"
+    f = tmp_path / "grid.max"
+    f.write_text(text)
+    r = gcut("maxflow", f, "--cut", tmp_path / "c")
+    assert r.rc == 0, r.err
+    want = nx.maximum_flow_value(g, s, t)
+    assert float(r.last["flow"]) == want
+    assert cut_capacity(g, read_cut(tmp_path / "c")) == want
+
+
+def test_fractional_capacities(gcut, tmp_path):
+    f = tmp_path / "f.max"
+    f.write_text("p max 4 4\nn 1 s\nn 4 t\na 1 2 0.5\na 2 4 0.25\na 1 3 1.5\na 3 4 2\n")
+    r = gcut("maxflow", f)
+    assert r.rc == 0, r.err
+    assert float(r.last["flow"]) == 1.75
+
+
+def test_last_line_format(gcut, tmp_path):
+    f = tmp_path / "a.max"
+    f.write_text("p max 2 1\nn 1 s\nn 2 t\na 1 2 7\n")
+    r = gcut("maxflow", f)
+    assert r.rc == 0, r.err
+    last = r.out.strip().splitlines()[-1]
+    assert re.match(r"^flow=7 seconds=\S+ nodes=2 arcs=1 read_seconds=\S+", last), last
+
+
+BAD = [
+    ("p max 3 1\nn 1 s\nn 3 t\na 1 2 x\n", 4),       # capacity not a number
+    ("p max 3 1\nn 1 s\nn 3 t\na 1 9 1\n", 4),       # node out of range
+    ("p max 3 1\nn 1 s\nn 3 t\na 1 2 -1\n", 4),      # negative capacity
+    ("p max 3 1\nn 1 s\nn 3 t\nq\n", 4),             # unknown line
+    ("a 1 2 3\n", 1),                                # arc before the problem line
+    ("p max 3 1\np max 3 1\n", 2),                   # second problem line
+    ("p max 3 1\nn 1 s\nn 3 s\na 1 2 3\n", 3),       # two sources
+]
+
+
+@pytest.mark.parametrize("text,line", BAD)
+def test_bad_file_has_position(gcut, tmp_path, text, line):
+    f = tmp_path / "bad.max"
+    f.write_text(text)
+    r = gcut("maxflow", f)
+    assert r.rc != 0
+    assert r.out == ""
+    msg = r.err.strip()
+    assert len(msg.splitlines()) == 1, msg
+    assert re.search(re.escape(str(f)) + r":%d:\d+: " % line, msg), msg
+
+
+def test_missing_file(gcut, tmp_path):
+    r = gcut("maxflow", tmp_path / "nope.max")
+    assert r.rc == 1
+    assert "nope.max" in r.err and "No such file" in r.err
+
+
+def test_usage_errors(gcut, tmp_path):
+    assert gcut("maxflow").rc == 2
+    f = tmp_path / "a.max"
+    f.write_text("p max 2 1\nn 1 s\nn 2 t\na 1 2 7\n")
+    r = gcut("maxflow", f, "--bogus")
+    assert r.rc == 2 and "--bogus" in r.err
+    r = gcut("maxflow", f, "--order", "sideways")
+    assert r.rc == 2 and "sideways" in r.err
+    r = gcut("maxflow", f, "--threads", "zero")
+    assert r.rc == 2 and "--threads" in r.err
+
+
+def test_order_and_threads_flags_pass_or_explain(gcut, tmp_path):
+    """--order/--threads reach gcut_graph_set_option: the flow is unchanged, or
+    the option's error is printed (module not built)."""
+    f = tmp_path / "a.max"
+    f.write_text("p max 4 5\nn 1 s\nn 4 t\na 1 2 3\na 1 3 2\na 2 3 1\na 2 4 2\na 3 4 3\n")
+    for args in (["--order", "none"], ["--order", "auto"], ["--order", "bfs"], ["--threads", "2"]):
+        r = gcut("maxflow", f, *args)
+        if r.rc == 0:
+            assert float(r.last["flow"]) == 5
+        else:
+            assert r.rc == 1 and r.err.strip() and args[0] in r.err
+
+
+def test_version_and_help(gcut):
+    r = gcut("--version")
+    assert r.rc == 0 and re.match(r"gcut \d+\.\d+\.\d+", r.out)
+    r = gcut("help")
+    assert r.rc == 0 and "maxflow" in r.out
+    assert gcut("help", "maxflow").rc == 0
+    assert gcut("frobnicate").rc == 2
