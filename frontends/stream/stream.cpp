@@ -1,0 +1,884 @@
+// gcut-stream -- runs an energy spec on every frame that arrives over LCM (or
+// from files, a directory or a video) and publishes the results over LCM.
+// See docs/streaming.md.
+//
+// Threads: the main thread runs LCM (lcm_handle_timeout, 100 ms) or a file
+// source thread feeds the queue; one compute thread pops frames, runs the
+// spec and publishes results.  Every wait has a timeout and re-checks the stop
+// flag set by SIGINT/SIGTERM, so nothing blocks forever; the queue is bounded
+// and its policy decides what is dropped.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <dirent.h>
+#include <glob.h>
+#include <sys/stat.h>
+
+#include <lcm/lcm.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "gcut_msgs/frame_t.hpp"
+#include "gcut_msgs/param_t.hpp"
+#include "gcut_msgs/result_t.hpp"
+#include "gcut_msgs/status_t.hpp"
+
+#include "compute.hpp"
+#include "msg_decode.h"
+
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+std::atomic<bool> g_stop{false};
+
+void on_signal(int s) { g_signal = s; }
+
+bool stopping() { return g_stop.load() || g_signal != 0; }
+
+int64_t now_us()
+{
+    return std::chrono::duration_cast<std::chrono::microseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+}
+
+double mono_s()
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
+
+// ---- options ---------------------------------------------------------------
+enum class Policy { DropOldest, KeepLatest, Block };
+const char *policy_name(Policy p)
+{
+    return p == Policy::DropOldest ? "drop-oldest" : p == Policy::KeepLatest ? "keep-latest"
+                                                                             : "block";
+}
+
+struct Options {
+    std::string spec;
+    std::string lcm_url;                // "" = LCM default (LCM_DEFAULT_URL or udpm default)
+    std::string lcm_out_url;            // "" = same as lcm_url
+    std::string in = "GCUT_FRAME", out = "GCUT_RESULT", status = "GCUT_STATUS",
+                params = "GCUT_PARAM";
+    gcs::ParamList sets;
+    bool warm = false;
+    std::string source = "lcm";
+    int worker = 0, n_workers = 1;
+    Policy policy = Policy::DropOldest;
+    bool policy_given = false;
+    int queue = 4;
+    long max_frames = 0;                // exit after this many results (0: never)
+    long max_bytes = 64L << 20;         // largest accepted frame message
+    double status_period = 1.0;
+    bool quiet = false;
+};
+
+void usage(FILE *f)
+{
+    std::fprintf(f,
+        "usage: gcut-stream SPEC [--lcm URL] [--lcm-out URL] [--in CHANNEL] [--out CHANNEL]\n"
+        "                   [--status CHANNEL] [--params CHANNEL] [--set P=V ...] [--warm-start]\n"
+        "                   [--source lcm|files:GLOB|dir:PATH|video:PATH] [--worker K/N]\n"
+        "                   [--policy drop-oldest|keep-latest|block] [--queue N]\n"
+        "                   [--max-frames N] [--max-bytes N] [--status-period S] [--quiet]\n"
+        "defaults: --in GCUT_FRAME --out GCUT_RESULT --status GCUT_STATUS --params GCUT_PARAM\n"
+        "          --policy drop-oldest --queue 4 (block for files/dir/video and file:// logs)\n");
+}
+
+bool parse_long(const char *s, long lo, long hi, long *out)
+{
+    char *e;
+    long v = std::strtol(s, &e, 10);
+    if (*s == '\0' || *e != '\0' || v < lo || v > hi) return false;
+    *out = v;
+    return true;
+}
+
+bool parse_set(const std::string &a, gcs::ParamList &sets, std::string &err)
+{
+    size_t eq = a.find('=');
+    if (eq == std::string::npos || eq == 0) {
+        err = "--set expects P=V, got '" + a + "'";
+        return false;
+    }
+    char *e;
+    std::string v = a.substr(eq + 1);
+    double d = std::strtod(v.c_str(), &e);
+    if (v.empty() || *e != '\0') {
+        err = "--set " + a + ": value is not a number";
+        return false;
+    }
+    sets.emplace_back(a.substr(0, eq), d);
+    return true;
+}
+
+bool parse_args(int argc, char **argv, Options &o, std::string &err)
+{
+    std::vector<std::string> pos;
+    for (int i = 1; i < argc; i++) {
+        std::string a = argv[i];
+        auto val = [&](const char *name) -> const char * {
+            if (i + 1 >= argc) {
+                err = std::string(name) + " needs a value";
+                return nullptr;
+            }
+            return argv[++i];
+        };
+        const char *v = nullptr;
+        long n;
+        if (a == "-h" || a == "--help") { usage(stdout); std::exit(0); }
+        else if (a == "--lcm") { if (!(v = val("--lcm"))) return false; o.lcm_url = v; }
+        else if (a == "--lcm-out") { if (!(v = val("--lcm-out"))) return false; o.lcm_out_url = v; }
+        else if (a == "--in") { if (!(v = val("--in"))) return false; o.in = v; }
+        else if (a == "--out") { if (!(v = val("--out"))) return false; o.out = v; }
+        else if (a == "--status") { if (!(v = val("--status"))) return false; o.status = v; }
+        else if (a == "--params") { if (!(v = val("--params"))) return false; o.params = v; }
+        else if (a == "--set") {
+            if (!(v = val("--set")) || !parse_set(v, o.sets, err)) return false;
+        } else if (a == "--warm-start") o.warm = true;
+        else if (a == "--quiet") o.quiet = true;
+        else if (a == "--source") { if (!(v = val("--source"))) return false; o.source = v; }
+        else if (a == "--worker") {
+            if (!(v = val("--worker"))) return false;
+            int k, nw;
+            char c;
+            if (std::sscanf(v, "%d/%d%c", &k, &nw, &c) != 2 || nw < 1 || nw > 1024 || k < 0 ||
+                k >= nw) {
+                err = std::string("--worker expects K/N with 0 <= K < N, got '") + v + "'";
+                return false;
+            }
+            o.worker = k;
+            o.n_workers = nw;
+        } else if (a == "--policy") {
+            if (!(v = val("--policy"))) return false;
+            std::string p = v;
+            if (p == "drop-oldest") o.policy = Policy::DropOldest;
+            else if (p == "keep-latest") o.policy = Policy::KeepLatest;
+            else if (p == "block") o.policy = Policy::Block;
+            else { err = "--policy: unknown policy '" + p + "'"; return false; }
+            o.policy_given = true;
+        } else if (a == "--queue") {
+            if (!(v = val("--queue")) || !parse_long(v, 1, 1024, &n)) {
+                err = "--queue expects 1..1024";
+                return false;
+            }
+            o.queue = (int)n;
+        } else if (a == "--max-frames") {
+            if (!(v = val("--max-frames")) || !parse_long(v, 0, 1L << 40, &n)) {
+                err = "--max-frames expects a count";
+                return false;
+            }
+            o.max_frames = n;
+        } else if (a == "--max-bytes") {
+            if (!(v = val("--max-bytes")) || !parse_long(v, 1024, 1L << 30, &n)) {
+                err = "--max-bytes expects 1024..2^30";
+                return false;
+            }
+            o.max_bytes = n;
+        } else if (a == "--status-period") {
+            if (!(v = val("--status-period"))) return false;
+            o.status_period = std::atof(v);
+            if (!(o.status_period > 0.0)) { err = "--status-period expects seconds > 0"; return false; }
+        } else if (!a.empty() && a[0] == '-') {
+            err = "unknown option '" + a + "'";
+            return false;
+        } else pos.push_back(a);
+    }
+    if (pos.size() != 1) {
+        err = pos.empty() ? "missing SPEC" : "more than one SPEC given";
+        return false;
+    }
+    o.spec = pos[0];
+    bool live = o.source == "lcm" && o.lcm_url.compare(0, 7, "file://") != 0;
+    if (!o.policy_given && !live) o.policy = Policy::Block;
+    if (o.policy == Policy::Block && live) {
+        err = "--policy block needs a source that can wait (files:, dir:, video: or a file:// log)";
+        return false;
+    }
+    return true;
+}
+
+// ---- frames and the queue -------------------------------------------------
+struct InImage {
+    std::string camera, encoding;
+    int camera_id = 0, width = 0, height = 0, stride = 0;
+    std::vector<unsigned char> bytes;   // LCM payload (decoded in the compute thread)
+    cv::Mat mat;                        // already decoded (file sources), RGB order
+};
+
+struct Frame {
+    int64_t frame_id = 0, timestamp_us = 0, publish_us = 0, receive_us = 0;
+    std::vector<InImage> images;        // in spec input order
+};
+using FramePtr = std::unique_ptr<Frame>;
+
+class FrameQueue {
+public:
+    FrameQueue(Policy p, size_t cap) : pol_(p), cap_(p == Policy::KeepLatest ? 1 : cap) {}
+    // Returns the number of frames dropped to make room.
+    long push(FramePtr f)
+    {
+        std::unique_lock<std::mutex> lk(m_);
+        long dropped = 0;
+        if (pol_ == Policy::Block) {
+            while (q_.size() >= cap_ && !stopping())
+                nonfull_.wait_for(lk, std::chrono::milliseconds(100));
+            if (stopping()) return 0;
+        } else {
+            while (q_.size() >= cap_) { q_.pop_front(); dropped++; }
+        }
+        q_.push_back(std::move(f));
+        nonempty_.notify_one();
+        return dropped;
+    }
+    FramePtr pop(int timeout_ms)
+    {
+        std::unique_lock<std::mutex> lk(m_);
+        if (q_.empty()) nonempty_.wait_for(lk, std::chrono::milliseconds(timeout_ms));
+        if (q_.empty()) return nullptr;
+        FramePtr f = std::move(q_.front());
+        q_.pop_front();
+        nonfull_.notify_one();
+        return f;
+    }
+    size_t depth()
+    {
+        std::lock_guard<std::mutex> lk(m_);
+        return q_.size();
+    }
+    size_t capacity() const { return cap_; }
+
+private:
+    Policy pol_;
+    size_t cap_;
+    std::mutex m_;
+    std::condition_variable nonempty_, nonfull_;
+    std::deque<FramePtr> q_;
+};
+
+// ---- the process state ------------------------------------------------------
+struct Stream {
+    Options o;
+    lcm_t *lin = nullptr, *lout = nullptr;
+    std::mutex pub_m;
+    std::unique_ptr<gcs::Compute> compute;
+    std::unique_ptr<FrameQueue> queue;
+    std::atomic<long> received{0}, done{0}, dropped{0}, other{0}, bad{0};
+    std::atomic<bool> input_done{false};
+    std::atomic<bool> busy{false};
+    std::mutex pend_m;
+    std::vector<std::pair<int64_t, gcs::ParamList>> pending;   // param changes
+    std::mutex lat_m;
+    std::vector<double> lat_ms;          // receipt -> publication, this interval
+    long done_at_last = 0;
+    double last_status_t = 0;
+    std::vector<int64_t> prev_ids;
+};
+
+void publish_raw(Stream &s, const std::string &ch, const std::vector<unsigned char> &buf)
+{
+    std::lock_guard<std::mutex> lk(s.pub_m);
+    lcm_publish(s.lout, ch.c_str(), buf.data(), (unsigned)buf.size());
+}
+
+template <class T> std::vector<unsigned char> encode(const T &m)
+{
+    std::vector<unsigned char> buf((size_t)m.getEncodedSize());
+    m.encode(buf.data(), 0, (int)buf.size());
+    return buf;
+}
+
+double percentile(std::vector<double> v, double q)
+{
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    size_t i = (size_t)std::min<double>(v.size() - 1, q * (v.size() - 1) + 0.5);
+    return v[i];
+}
+
+void send_status(Stream &s, int level, const std::string &code, const std::string &text,
+                 int64_t frame_id = -1, const std::string &channel = "")
+{
+    gcut_msgs::status_t st;
+    double t = mono_s();
+    st.utime = now_us();
+    st.level = (int8_t)level;
+    st.code = code;
+    st.text = text;
+    st.frame_id = frame_id;
+    st.channel = channel;
+    st.worker = s.o.worker;
+    st.n_workers = s.o.n_workers;
+    st.frames_received = s.received;
+    st.frames_done = s.done;
+    st.frames_dropped = s.dropped;
+    st.frames_other = s.other;
+    st.bad_messages = s.bad;
+    st.queue_depth = (int32_t)s.queue->depth();
+    st.queue_capacity = (int32_t)s.queue->capacity();
+    st.policy = policy_name(s.o.policy);
+    st.fps = 0;
+    st.latency_ms_median = st.latency_ms_p95 = 0;
+    if (code == "heartbeat" || code == "shutdown") {
+        std::vector<double> lat;
+        {
+            std::lock_guard<std::mutex> lk(s.lat_m);
+            lat.swap(s.lat_ms);
+        }
+        double dt = t - s.last_status_t;
+        long d = s.done;
+        st.fps = dt > 0 ? (d - s.done_at_last) / dt : 0;
+        s.done_at_last = d;
+        s.last_status_t = t;
+        st.latency_ms_median = percentile(lat, 0.5);
+        st.latency_ms_p95 = percentile(lat, 0.95);
+    }
+    if (level >= gcut_msgs::status_t::WARNING && !s.o.quiet)
+        std::fprintf(stderr, "gcut-stream: %s: %s\n", code.c_str(), text.c_str());
+    publish_raw(s, s.o.status, encode(st));
+}
+
+void bad_input(Stream &s, const std::string &code, const std::string &text, int64_t fid,
+               const std::string &ch)
+{
+    s.bad++;
+    send_status(s, gcut_msgs::status_t::ERROR, code, text, fid, ch);
+}
+
+// ---- LCM input --------------------------------------------------------------
+bool known_encoding(const std::string &e, int *bpp)
+{
+    if (e == "gray8") *bpp = 1;
+    else if (e == "rgb8" || e == "bgr8") *bpp = 3;
+    else if (e == "gray16") *bpp = 2;
+    else if (e == "png" || e == "jpeg") *bpp = 0;
+    else return false;
+    return true;
+}
+
+void on_frame(const lcm_recv_buf_t *rbuf, const char *channel, void *ud)
+{
+    Stream &s = *(Stream *)ud;
+    int64_t recv = now_us();
+    char err[256];
+    static gs_frame_view f;   // only the LCM thread calls this
+    if ((long)rbuf->data_size > s.o.max_bytes) {
+        bad_input(s, "size", "message of " + std::to_string(rbuf->data_size) +
+                                 " bytes exceeds --max-bytes", -1, channel);
+        return;
+    }
+    int rc = gs_decode_frame(rbuf->data, rbuf->data_size, gcut_msgs::frame_t::getHash(), &f, err,
+                             sizeof err);
+    if (rc != GS_OK) {
+        bad_input(s, rc == GS_EHASH ? "hash" : "decode",
+                  std::string("frame_t: ") + err, -1, channel);
+        return;
+    }
+    if (s.o.n_workers > 1 &&
+        ((f.frame_id % s.o.n_workers) + s.o.n_workers) % s.o.n_workers != s.o.worker) {
+        s.other++;
+        return;
+    }
+    const std::vector<std::string> &names = s.compute->inputs();
+    FramePtr fr(new Frame);
+    fr->frame_id = f.frame_id;
+    fr->timestamp_us = f.timestamp_us;
+    fr->publish_us = f.publish_us;
+    fr->receive_us = recv;
+    fr->images.resize(names.size());
+    std::vector<int> seen(names.size(), -1);
+    std::string fid = "frame " + std::to_string(f.frame_id) + ": ";
+    for (int i = 0; i < f.n_images; i++) {
+        const gs_image_view &im = f.images[i];
+        int k = -1;
+        if (im.camera[0]) {
+            for (size_t j = 0; j < names.size(); j++)
+                if (names[j] == im.camera) k = (int)j;
+            if (k < 0) {
+                bad_input(s, "camera", fid + "unknown camera '" + im.camera + "' (the spec's "
+                          "inputs are " + [&] { std::string a; for (auto &n : names) a += (a.empty() ? "" : ", ") + n; return a; }() + ")",
+                          f.frame_id, channel);
+                return;
+            }
+        } else {
+            if (im.camera_id < 0 || im.camera_id >= (int)names.size()) {
+                bad_input(s, "camera", fid + "camera_id " + std::to_string(im.camera_id) +
+                          " out of range", f.frame_id, channel);
+                return;
+            }
+            k = im.camera_id;
+        }
+        if (seen[k] >= 0) {
+            bad_input(s, "camera", fid + "camera '" + names[k] + "' appears twice", f.frame_id,
+                      channel);
+            return;
+        }
+        seen[k] = i;
+        if (im.frame_id != f.frame_id) {
+            bad_input(s, "header", fid + "image frame_id " + std::to_string(im.frame_id) +
+                      " differs from the frame's", f.frame_id, channel);
+            return;
+        }
+        int bpp;
+        if (!known_encoding(im.encoding, &bpp)) {
+            bad_input(s, "encoding", fid + "unknown encoding '" + im.encoding +
+                      "' (gray8, rgb8, bgr8, gray16, png, jpeg)", f.frame_id, channel);
+            return;
+        }
+        if (im.width <= 0 || im.height <= 0 || im.width > 32768 || im.height > 32768) {
+            bad_input(s, "size", fid + "bad image size " + std::to_string(im.width) + "x" +
+                      std::to_string(im.height), f.frame_id, channel);
+            return;
+        }
+        if (bpp > 0) {
+            long row = (long)im.width * bpp;
+            long need = (long)im.stride * (im.height - 1) + row;
+            if (im.stride < row || im.size < need) {
+                bad_input(s, "size", fid + names[k] + ": " + std::to_string(im.width) + "x" +
+                          std::to_string(im.height) + " " + im.encoding + " with stride " +
+                          std::to_string(im.stride) + " needs " + std::to_string(need) +
+                          " bytes, message has " + std::to_string(im.size),
+                          f.frame_id, channel);
+                return;
+            }
+        }
+        InImage &d = fr->images[k];
+        d.camera = names[k];
+        d.encoding = im.encoding;
+        d.camera_id = im.camera_id;
+        d.width = im.width;
+        d.height = im.height;
+        d.stride = im.stride;
+        d.bytes.assign(im.data, im.data + im.size);
+    }
+    for (size_t j = 0; j < names.size(); j++)
+        if (seen[j] < 0) {
+            bad_input(s, "camera", fid + "camera '" + names[j] + "' missing", f.frame_id,
+                      channel);
+            return;
+        }
+    s.received++;
+    long d = s.queue->push(std::move(fr));
+    if (d) s.dropped += d;
+}
+
+void on_param(const lcm_recv_buf_t *rbuf, const char *channel, void *ud)
+{
+    Stream &s = *(Stream *)ud;
+    char err[256];
+    static gs_param_view p;
+    int rc = gs_decode_param(rbuf->data, rbuf->data_size, gcut_msgs::param_t::getHash(), &p,
+                             err, sizeof err);
+    if (rc != GS_OK) {
+        bad_input(s, rc == GS_EHASH ? "hash" : "decode", std::string("param_t: ") + err, -1,
+                  channel);
+        return;
+    }
+    gcs::ParamList l;
+    for (int i = 0; i < p.n; i++) l.emplace_back(p.names[i], p.values[i]);
+    std::lock_guard<std::mutex> lk(s.pend_m);
+    s.pending.emplace_back(p.seq, l);
+}
+
+// ---- decoding images ----------------------------------------------------------
+bool decode_image(InImage &im, cv::Mat &out, std::string &err)
+{
+    if (!im.mat.empty()) { out = im.mat; return true; }
+    const std::string &e = im.encoding;
+    if (e == "png" || e == "jpeg") {
+        cv::Mat m = cv::imdecode(im.bytes, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+        if (m.empty()) { err = im.camera + ": cannot decode " + e + " data"; return false; }
+        if (m.cols != im.width || m.rows != im.height) {
+            err = im.camera + ": " + e + " image is " + std::to_string(m.cols) + "x" +
+                  std::to_string(m.rows) + ", header says " + std::to_string(im.width) + "x" +
+                  std::to_string(im.height);
+            return false;
+        }
+        if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2RGB);
+        else if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
+        out = m;
+        return true;
+    }
+    int type = e == "gray8" ? CV_8UC1 : e == "gray16" ? CV_16UC1 : CV_8UC3;
+    cv::Mat m(im.height, im.width, type, im.bytes.data(), (size_t)im.stride);
+    out = m.clone();
+    if (e == "bgr8") cv::cvtColor(out, out, cv::COLOR_BGR2RGB);
+    // gray16 is little-endian on the wire; this host is too (x86/ARM), checked:
+    uint16_t one = 1;
+    if (e == "gray16" && *(unsigned char *)&one == 0)
+        for (int y = 0; y < out.rows; y++) {
+            uint16_t *r = out.ptr<uint16_t>(y);
+            for (int x = 0; x < out.cols; x++) r[x] = (uint16_t)((r[x] >> 8) | (r[x] << 8));
+        }
+    return true;
+}
+
+// ---- the compute thread ----------------------------------------------------------
+void apply_pending(Stream &s)
+{
+    std::vector<std::pair<int64_t, gcs::ParamList>> p;
+    {
+        std::lock_guard<std::mutex> lk(s.pend_m);
+        p.swap(s.pending);
+    }
+    for (auto &ch : p) {
+        std::string code, err;
+        if (s.compute->set_params(ch.second, code, err)) {
+            std::string t;
+            for (auto &kv : ch.second)
+                t += (t.empty() ? "" : " ") + kv.first + "=" + std::to_string(kv.second);
+            send_status(s, gcut_msgs::status_t::INFO, "param", "applied " + t, ch.first,
+                        s.o.params);
+        } else {
+            bad_input(s, code, "param_t seq " + std::to_string(ch.first) + ": " + err +
+                      " (message ignored)", ch.first, s.o.params);
+        }
+    }
+}
+
+void compute_loop(Stream &s)
+{
+    while (!stopping()) {
+        apply_pending(s);
+        FramePtr f = s.queue->pop(100);
+        if (!f) {
+            if (s.input_done && s.queue->depth() == 0) break;
+            continue;
+        }
+        s.busy = true;
+        double t0 = mono_s();
+        std::vector<cv::Mat> imgs(f->images.size());
+        std::string err;
+        bool ok = true;
+        for (size_t i = 0; i < imgs.size() && ok; i++) ok = decode_image(f->images[i], imgs[i], err);
+        if (!ok) {
+            bad_input(s, "image", "frame " + std::to_string(f->frame_id) + ": " + err,
+                      f->frame_id, s.o.in);
+            s.busy = false;
+            continue;
+        }
+        double t1 = mono_s();
+        gcs::ComputeResult r;
+        if (!s.compute->run(imgs, s.o.warm, r, err)) {
+            bad_input(s, "compute", "frame " + std::to_string(f->frame_id) + ": " + err,
+                      f->frame_id, s.o.in);
+            s.busy = false;
+            continue;
+        }
+        double t2 = mono_s();
+        gcut_msgs::result_t m;
+        m.frame_id = f->frame_id;
+        m.timestamp_us = f->timestamp_us;
+        m.input_publish_us = f->publish_us;
+        m.receive_us = f->receive_us;
+        m.spec = s.compute->spec_name();
+        m.worker = s.o.worker;
+        m.n_workers = s.o.n_workers;
+        m.width = r.width;
+        m.height = r.height;
+        m.quantity = r.quantity;
+        m.units = r.units;
+        m.scale = r.scale;
+        m.n_pixels = r.width * r.height;
+        m.map = std::move(r.map);
+        m.valid.assign(r.valid.begin(), r.valid.end());
+        m.energy = r.energy;
+        m.warm_start = r.warm_start;
+        m.seconds_decode = t1 - t0;
+        m.seconds_compute = t2 - t1;
+        m.n_params = (int32_t)r.params.size();
+        for (auto &kv : r.params) {
+            m.param_names.push_back(kv.first);
+            m.param_values.push_back(kv.second);
+        }
+        m.publish_us = now_us();
+        m.seconds_total = (m.publish_us - f->receive_us) * 1e-6;
+        publish_raw(s, s.o.out, encode(m));
+        {
+            std::lock_guard<std::mutex> lk(s.lat_m);
+            if (s.lat_ms.size() < 100000) s.lat_ms.push_back(m.seconds_total * 1e3);
+        }
+        long d = ++s.done;
+        s.busy = false;
+        if (s.o.max_frames > 0 && d >= s.o.max_frames) g_stop = true;
+    }
+}
+
+// ---- file, directory and video sources -------------------------------------------
+bool has_camera_placeholder(const std::string &p) { return p.find("{camera}") != std::string::npos; }
+
+std::string subst_camera(std::string p, const std::string &cam)
+{
+    size_t i;
+    while ((i = p.find("{camera}")) != std::string::npos) p.replace(i, 8, cam);
+    return p;
+}
+
+std::vector<std::string> glob_sorted(const std::string &pat)
+{
+    std::vector<std::string> v;
+    glob_t g;
+    if (glob(pat.c_str(), 0, nullptr, &g) == 0)
+        for (size_t i = 0; i < g.gl_pathc; i++) v.push_back(g.gl_pathv[i]);
+    globfree(&g);
+    std::sort(v.begin(), v.end());
+    return v;
+}
+
+std::vector<std::string> list_dir(const std::string &d)
+{
+    std::vector<std::string> v;
+    DIR *dp = opendir(d.c_str());
+    if (!dp) return v;
+    while (struct dirent *e = readdir(dp)) {
+        std::string n = e->d_name;
+        if (n[0] == '.') continue;
+        std::string full = d + "/" + n;
+        struct stat st;
+        if (stat(full.c_str(), &st) == 0 && S_ISREG(st.st_mode)) v.push_back(full);
+    }
+    closedir(dp);
+    std::sort(v.begin(), v.end());
+    return v;
+}
+
+bool is_dir(const std::string &p)
+{
+    struct stat st;
+    return stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+cv::Mat to_rgb(const cv::Mat &m)
+{
+    cv::Mat o;
+    if (m.channels() == 3) cv::cvtColor(m, o, cv::COLOR_BGR2RGB);
+    else if (m.channels() == 4) cv::cvtColor(m, o, cv::COLOR_BGRA2RGB);
+    else o = m;
+    return o;
+}
+
+void push_source_frame(Stream &s, int64_t id, std::vector<cv::Mat> mats)
+{
+    FramePtr fr(new Frame);
+    fr->frame_id = id;
+    fr->timestamp_us = fr->publish_us = fr->receive_us = now_us();
+    const auto &names = s.compute->inputs();
+    fr->images.resize(mats.size());
+    for (size_t j = 0; j < mats.size(); j++) {
+        fr->images[j].camera = names[j];
+        fr->images[j].mat = to_rgb(mats[j]);
+    }
+    if (s.o.n_workers > 1 && id % s.o.n_workers != s.o.worker) { s.other++; return; }
+    s.received++;
+    long d = s.queue->push(std::move(fr));
+    if (d) s.dropped += d;
+}
+
+// Lists, for each spec input, its image files; false + err if impossible.
+bool source_files(Stream &s, std::vector<std::vector<std::string>> &lists, std::string &err)
+{
+    const auto &names = s.compute->inputs();
+    std::string kind = s.o.source.substr(0, s.o.source.find(':'));
+    std::string arg = s.o.source.substr(s.o.source.find(':') + 1);
+    for (const auto &n : names) {
+        std::vector<std::string> v;
+        if (kind == "files") {
+            if (names.size() > 1 && !has_camera_placeholder(arg)) {
+                err = "files:GLOB needs {camera} in GLOB for a spec with several inputs";
+                return false;
+            }
+            v = glob_sorted(subst_camera(arg, n));
+        } else {
+            v = names.size() > 1 || is_dir(arg + "/" + n) ? list_dir(arg + "/" + n) : list_dir(arg);
+        }
+        if (v.empty()) {
+            err = "source " + s.o.source + ": no files for input '" + n + "'";
+            return false;
+        }
+        lists.push_back(v);
+    }
+    return true;
+}
+
+void file_source_loop(Stream &s, std::vector<std::vector<std::string>> lists)
+{
+    size_t n = lists[0].size();
+    for (auto &l : lists) n = std::min(n, l.size());
+    for (size_t i = 0; i < n && !stopping(); i++) {
+        if (s.o.n_workers > 1 && (long)i % s.o.n_workers != s.o.worker) { s.other++; continue; }
+        std::vector<cv::Mat> mats;
+        bool ok = true;
+        for (auto &l : lists) {
+            cv::Mat m = cv::imread(l[i], cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+            if (m.empty()) {
+                bad_input(s, "source", "cannot read image " + l[i], (int64_t)i, "");
+                ok = false;
+                break;
+            }
+            mats.push_back(m);
+        }
+        if (ok) push_source_frame(s, (int64_t)i, mats);
+    }
+    s.input_done = true;
+}
+
+void video_source_loop(Stream &s, std::string path)
+{
+    const auto &names = s.compute->inputs();
+    std::vector<std::unique_ptr<cv::VideoCapture>> caps;
+    bool split = false;
+    if (has_camera_placeholder(path)) {
+        for (auto &n : names) caps.emplace_back(new cv::VideoCapture(subst_camera(path, n)));
+    } else {
+        caps.emplace_back(new cv::VideoCapture(path));
+        split = names.size() > 1;   // side-by-side frames, one part per input
+    }
+    for (auto &c : caps)
+        if (!c->isOpened()) {
+            send_status(s, gcut_msgs::status_t::ERROR, "source", "cannot open video " + path);
+            s.input_done = true;
+            return;
+        }
+    for (int64_t id = 0; !stopping(); id++) {
+        std::vector<cv::Mat> mats;
+        bool ok = true;
+        for (auto &c : caps) {
+            cv::Mat m;
+            if (!c->read(m) || m.empty()) { ok = false; break; }
+            mats.push_back(m.clone());
+        }
+        if (!ok) break;
+        if (split) {
+            cv::Mat m = mats[0];
+            mats.clear();
+            int pw = m.cols / (int)names.size();
+            for (size_t j = 0; j < names.size(); j++)
+                mats.push_back(m(cv::Rect((int)j * pw, 0, pw, m.rows)).clone());
+        }
+        push_source_frame(s, id, mats);
+    }
+    s.input_done = true;
+}
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    Stream s;
+    std::string err;
+    if (!parse_args(argc, argv, s.o, err)) {
+        std::fprintf(stderr, "gcut-stream: %s\n", err.c_str());
+        usage(stderr);
+        return 2;
+    }
+    s.compute = gcs::make_compute(s.o.spec, s.o.sets, err);
+    if (!s.compute) {
+        std::fprintf(stderr, "gcut-stream: %s\n", err.c_str());
+        return 1;
+    }
+    if (!s.o.quiet && s.compute->engine() != "spec")
+        std::fprintf(stderr, "gcut-stream: note: libgcut has no spec API yet; %s runs on the "
+                     "built-in stereo model (%s)\n", s.o.spec.c_str(), s.compute->engine().c_str());
+    s.queue.reset(new FrameQueue(s.o.policy, (size_t)s.o.queue));
+    bool lcm_source = s.o.source == "lcm";
+    std::string kind = s.o.source.substr(0, s.o.source.find(':'));
+    if (!lcm_source && kind != "files" && kind != "dir" && kind != "video") {
+        std::fprintf(stderr, "gcut-stream: unknown --source '%s'\n", s.o.source.c_str());
+        return 2;
+    }
+    s.lin = lcm_create(s.o.lcm_url.empty() ? nullptr : s.o.lcm_url.c_str());
+    if (!s.lin) {
+        std::fprintf(stderr, "gcut-stream: cannot open LCM '%s'\n", s.o.lcm_url.c_str());
+        return 1;
+    }
+    s.lout = s.lin;
+    if (!s.o.lcm_out_url.empty()) {
+        s.lout = lcm_create(s.o.lcm_out_url.c_str());
+        if (!s.lout) {
+            std::fprintf(stderr, "gcut-stream: cannot open LCM '%s'\n", s.o.lcm_out_url.c_str());
+            lcm_destroy(s.lin);
+            return 1;
+        }
+    }
+    std::vector<std::vector<std::string>> lists;
+    if (kind == "files" || kind == "dir") {
+        if (!source_files(s, lists, err)) {
+            std::fprintf(stderr, "gcut-stream: %s\n", err.c_str());
+            return 1;
+        }
+    }
+    struct sigaction sa;
+    std::memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+
+    lcm_subscription_t *sub_in = nullptr;
+    if (lcm_source) sub_in = lcm_subscribe(s.lin, s.o.in.c_str(), on_frame, &s);
+    lcm_subscription_t *sub_par = lcm_subscribe(s.lin, s.o.params.c_str(), on_param, &s);
+    s.last_status_t = mono_s();
+    send_status(s, gcut_msgs::status_t::INFO, "start",
+                "gcut-stream " + s.compute->spec_name() + " engine=" + s.compute->engine() +
+                    " source=" + s.o.source + " policy=" + policy_name(s.o.policy) +
+                    " queue=" + std::to_string(s.queue->capacity()) +
+                    (s.o.warm ? " warm-start" : ""));
+
+    std::thread worker([&s] { compute_loop(s); });
+    std::thread source;
+    if (kind == "files" || kind == "dir") source = std::thread([&s, lists] { file_source_loop(s, lists); });
+    else if (kind == "video") source = std::thread([&s] { video_source_loop(s, s.o.source.substr(6)); });
+
+    bool lcm_ok = true;
+    while (!stopping()) {
+        if (s.input_done && s.queue->depth() == 0 && !s.busy) {
+            // worker exits by itself once the queue is drained
+            if (s.queue->depth() == 0) break;
+        }
+        if (lcm_ok) {
+            int rc = lcm_handle_timeout(s.lin, 100);
+            if (rc < 0) {
+                // end of a file:// log (or a provider error): no more input.
+                lcm_ok = false;
+                if (lcm_source) s.input_done = true;
+            }
+        } else {
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+        if (mono_s() - s.last_status_t >= s.o.status_period)
+            send_status(s, gcut_msgs::status_t::INFO, "heartbeat", "");
+    }
+    g_stop = true;
+    worker.join();
+    if (source.joinable()) source.join();
+    apply_pending(s);
+    size_t left = s.queue->depth();
+    std::string why = g_signal ? std::string("signal ") + std::to_string((int)g_signal)
+                               : s.input_done ? "end of input" : "frame limit reached";
+    send_status(s, gcut_msgs::status_t::INFO, "shutdown",
+                why + "; " + std::to_string(left) + " queued frame(s) not computed");
+    if (sub_in) lcm_unsubscribe(s.lin, sub_in);
+    lcm_unsubscribe(s.lin, sub_par);
+    if (s.lout != s.lin) lcm_destroy(s.lout);
+    lcm_destroy(s.lin);
+    if (!s.o.quiet)
+        std::fprintf(stderr, "gcut-stream: %s; received=%ld done=%ld dropped=%ld other=%ld bad=%ld\n",
+                     why.c_str(), (long)s.received, (long)s.done, (long)s.dropped, (long)s.other,
+                     (long)s.bad);
+    return 0;
+}
