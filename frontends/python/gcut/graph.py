@@ -1,0 +1,418 @@
+"""s-t max-flow / min-cut graphs (libgcut's gcut_graph), with PyMaxflow-style
+vectorised builders.
+
+    >>> import numpy as np, gcut
+    >>> g = gcut.Graph()
+    >>> ids = g.add_grid_nodes((2, 3))
+    >>> g.add_grid_edges(ids, weights=1.0, symmetric=True)       # 4-connected
+    >>> g.add_grid_tedges(ids, np.array([[5, 5, 0], [5, 0, 0]]), np.array([[0, 0, 5], [0, 5, 5]]))
+    >>> g.maxflow()
+    3.0
+    >>> g.get_grid_segments(ids)                                   # True = sink side
+    array([[False, False,  True],
+           [False,  True,  True]])
+
+Terminal capacities may be negative (as in PyMaxflow / BK): they are summed per
+node on the Python side and handed to the library at `maxflow()` as
+(S - m, T - m) with m = min(S, T); the constant sum(m) is added to the flow.
+"""
+
+import ctypes
+
+import numpy as np
+
+from . import _ffi
+from ._ffi import fn, ptr, as_index
+from .errors import InvalidArgument, RangeError, InfiniteFlowError
+
+__all__ = ["Graph", "SOURCE", "SINK", "vonNeumann_structure", "moore_structure"]
+
+SOURCE = 0
+SINK = 1
+REUSE_TREES = 1
+
+OPT_MAX_NODES, OPT_MAX_ARCS, OPT_MEMORY_LIMIT, OPT_ALGORITHM, OPT_ORDER, OPT_THREADS = range(1, 7)
+_OPTIONS = {"max_nodes": OPT_MAX_NODES, "max_arcs": OPT_MAX_ARCS,
+            "memory_limit": OPT_MEMORY_LIMIT, "algorithm": OPT_ALGORITHM,
+            "order": OPT_ORDER, "threads": OPT_THREADS}
+
+
+def vonNeumann_structure(ndim=2, directed=False):
+    """3^ndim array with ones at the 2*ndim axis neighbours (only the forward
+    ones if `directed`), as PyMaxflow's function of the same name."""
+    s = np.zeros((3,) * ndim)
+    for ax in range(ndim):
+        idx = [1] * ndim
+        idx[ax] = 2
+        s[tuple(idx)] = 1
+        if not directed:
+            idx[ax] = 0
+            s[tuple(idx)] = 1
+    return s
+
+
+def moore_structure(ndim=2, directed=False):
+    """3^ndim array of ones (all 3^ndim - 1 neighbours; the centre is ignored by
+    add_grid_edges).  `directed`: only the lexicographically forward half."""
+    s = np.ones((3,) * ndim)
+    if directed:
+        flat = s.reshape(-1)
+        flat[: flat.size // 2 + 1] = 0
+    return s
+
+
+class Graph(object):
+    """A max-flow graph over libgcut.  Capacities are doubles (GCUT_INF allowed)."""
+
+    def __init__(self, node_hint=0, edge_hint=0):
+        h = ctypes.c_void_p()
+        st = fn("gcut_graph_create")(ctypes.byref(h), int(node_hint), int(edge_hint), None)
+        if st:
+            _ffi.raise_for(st, prefix="gcut_graph_create: ")
+        self._h = h
+        self._n = 0
+        self._ts = np.zeros(max(int(node_hint), 16))   # summed source capacities (user view)
+        self._tt = np.zeros_like(self._ts)             # summed sink capacities
+        self._ps = np.zeros_like(self._ts)             # what the library holds now
+        self._pt = np.zeros_like(self._ts)
+        self._solved = False
+        self._flow = 0.0
+
+    # ---- lifetime ------------------------------------------------------------
+    def close(self):
+        """Free the C graph now (also done when the object is collected)."""
+        h, self._h = getattr(self, "_h", None), None
+        if h:
+            fn("gcut_graph_free")(h)
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _handle(self):
+        if not self._h:
+            raise ValueError("graph is closed")
+        return self._h
+
+    def _check(self, st, what):
+        if st:
+            _ffi.raise_for(st, fn("gcut_graph_errmsg"), self._h, what + ": ")
+
+    @property
+    def errmsg(self):
+        return fn("gcut_graph_errmsg")(self._handle()).decode("utf-8", "replace")
+
+    # ---- nodes -----------------------------------------------------------------
+    def _grow_terminals(self, n):
+        if n > self._ts.size:
+            cap = max(n, int(self._ts.size * 1.5) + 16)
+            for name in ("_ts", "_tt", "_ps", "_pt"):
+                old = getattr(self, name)
+                new = np.zeros(cap)
+                new[: old.size] = old
+                setattr(self, name, new)
+
+    def add_nodes(self, num_nodes=1):
+        """Add `num_nodes` nodes; returns their ids as an array (like PyMaxflow)."""
+        num_nodes = int(num_nodes)
+        first = _ffi.c_index(0)
+        self._check(fn("gcut_graph_add_nodes")(self._handle(), num_nodes, ctypes.byref(first)),
+                    "add_nodes(%d)" % num_nodes)
+        self._grow_terminals(self._n + num_nodes)
+        self._n += num_nodes
+        return np.arange(first.value, first.value + num_nodes, dtype=_ffi.index_dtype)
+
+    def add_node(self):
+        """Add one node; returns its id as an int."""
+        return int(self.add_nodes(1)[0])
+
+    def add_grid_nodes(self, shape):
+        """Add prod(shape) nodes; returns their ids in an array of that shape."""
+        shape = tuple(int(s) for s in np.atleast_1d(shape))
+        return self.add_nodes(int(np.prod(shape))).reshape(shape)
+
+    def get_node_count(self):
+        return int(fn("gcut_graph_node_count")(self._handle()))
+
+    def get_edge_count(self):
+        return int(fn("gcut_graph_edge_count")(self._handle()))
+
+    get_node_num = get_node_count
+    get_edge_num = get_edge_count
+
+    # ---- edges -------------------------------------------------------------------
+    def add_edge(self, i, j, capacity, rcapacity):
+        """Edge i->j with `capacity` and j->i with `rcapacity`; returns its edge id
+        (-1 if i == j, which adds nothing)."""
+        e = _ffi.c_index(-1)
+        st = fn("gcut_graph_add_edge")(self._handle(), int(i), int(j), float(capacity),
+                                       float(rcapacity), ctypes.byref(e))
+        self._check(st, "add_edge(%d, %d)" % (int(i), int(j)))
+        return int(e.value)
+
+    def add_edges(self, i, j, capacity, rev_capacity=0.0):
+        """Bulk add_edge: numpy vectors (capacities broadcast against the ids).
+        Either all edges are added or none."""
+        i, j = np.broadcast_arrays(np.asarray(i), np.asarray(j))
+        n = i.size
+        i = as_index(i, "add_edges: i")
+        j = as_index(j, "add_edges: j")
+        cap = np.ascontiguousarray(np.broadcast_to(np.asarray(capacity, np.float64), (n,)))
+        rev = np.ascontiguousarray(np.broadcast_to(np.asarray(rev_capacity, np.float64), (n,)))
+        self._add_edges_raw(i, j, cap, rev)
+
+    def _add_edges_raw(self, i, j, cap, rev):
+        n = i.size
+        if n == 0:
+            return
+        st = fn("gcut_graph_add_edges")(self._handle(), n, ptr(i), ptr(j), ptr(cap), ptr(rev))
+        self._check(st, "add_edges(n=%d)" % n)
+
+    def add_grid_edges(self, nodeids, weights=1, structure=None, symmetric=False, periodic=False):
+        """Edges from every node of the grid `nodeids` to the nodes at the offsets
+        where `structure` (centred, same ndim as nodeids) is non-zero; the edge
+        from p to p+o gets capacity weights[p] * structure[o] and, if `symmetric`,
+        the same reverse capacity (else 0).  structure None: 4-connected (2-D)
+        / 6-connected (3-D) as in PyMaxflow: vonNeumann_structure(ndim,
+        directed=symmetric).  `periodic` (bool or one per axis) wraps borders.
+        Edges are added node-major (all edges of node p together)."""
+        nodeids = np.asarray(nodeids)
+        nd = nodeids.ndim
+        shape = nodeids.shape
+        if structure is None:
+            structure = vonNeumann_structure(nd, directed=bool(symmetric))
+        structure = np.asarray(structure, dtype=np.float64)
+        if structure.ndim > nd:
+            raise ValueError("add_grid_edges: structure has %d dimensions, nodeids %d"
+                             % (structure.ndim, nd))
+        if structure.ndim < nd:   # leading axes of size 1, as numpy broadcasting would
+            structure = structure.reshape((1,) * (nd - structure.ndim) + structure.shape)
+        if any(s % 2 == 0 for s in structure.shape):
+            raise ValueError("add_grid_edges: structure dimensions must be odd, got %r"
+                             % (structure.shape,))
+        per = np.broadcast_to(np.asarray(periodic, dtype=bool), (nd,))
+        w = np.broadcast_to(np.asarray(weights, dtype=np.float64), shape)
+        centre = np.array(structure.shape) // 2
+        offs = [(tuple(int(v) for v in np.array(k) - centre), float(structure[k]))
+                for k in zip(*np.nonzero(structure))]
+        offs = [(o, s) for o, s in offs if any(o)]
+        if not offs or nodeids.size == 0:
+            return
+        ids = as_index(nodeids, "add_grid_edges: nodeids").reshape(shape)
+        k = len(offs)
+        J = np.empty(shape + (k,), dtype=_ffi.index_dtype)
+        C = np.empty(shape + (k,), dtype=np.float64)
+        M = np.ones(shape + (k,), dtype=bool)
+        for t, (o, s) in enumerate(offs):
+            J[..., t] = np.roll(ids, tuple(-v for v in o), axis=tuple(range(nd)))
+            np.multiply(w, s, out=C[..., t])
+            for ax, v in enumerate(o):
+                if v == 0 or per[ax]:
+                    continue
+                sl = [slice(None)] * nd + [t]
+                sl[ax] = slice(shape[ax] - v, None) if v > 0 else slice(None, -v)
+                M[tuple(sl)] = False
+        if M.all():
+            jj = J.reshape(-1)
+            cc = C.reshape(-1)
+            ii = np.repeat(ids.reshape(-1), k)
+        else:
+            jj = J[M]
+            cc = C[M]
+            ii = np.broadcast_to(ids[..., None], M.shape)[M]
+        ii = np.ascontiguousarray(ii)
+        rr = cc if symmetric else np.zeros_like(cc)
+        self._add_edges_raw(ii, jj, cc, rr)
+
+    def set_edge_capacity(self, edge, capacity, rcapacity):
+        """New absolute capacities of edge id `edge` (before or after maxflow)."""
+        st = fn("gcut_graph_set_edge_capacity")(self._handle(), int(edge), float(capacity),
+                                                float(rcapacity))
+        self._check(st, "set_edge_capacity(%d)" % int(edge))
+
+    def edge_flow(self, edge):
+        """(flow i->j, residual forward, residual reverse) of edge id `edge`."""
+        f, a, b = ctypes.c_double(), ctypes.c_double(), ctypes.c_double()
+        st = fn("gcut_graph_edge_flow")(self._handle(), int(edge), ctypes.byref(f),
+                                        ctypes.byref(a), ctypes.byref(b))
+        self._check(st, "edge_flow(%d)" % int(edge))
+        return f.value, a.value, b.value
+
+    # ---- terminal edges -----------------------------------------------------------
+    def _check_ids(self, ids, what):
+        if ids.size:
+            lo, hi = int(ids.min()), int(ids.max())
+            if lo < 0 or hi >= self._n:
+                bad = lo if lo < 0 else hi
+                raise RangeError("%s: node %d not in [0,%d)" % (what, bad, self._n))
+
+    @staticmethod
+    def _check_caps(c, what):
+        if c.size and np.isnan(c).any():
+            k = int(np.flatnonzero(np.isnan(c))[0])
+            raise InvalidArgument("%s: capacity %d is NaN" % (what, k))
+
+    def add_tedge(self, i, cap_source, cap_sink):
+        """Add cap_source to SOURCE->i and cap_sink to i->SINK (either sign)."""
+        i = int(i)
+        if i < 0 or i >= self._n:
+            raise RangeError("add_tedge: node %d not in [0,%d)" % (i, self._n))
+        cs, ct = float(cap_source), float(cap_sink)
+        if cs != cs or ct != ct:
+            raise InvalidArgument("add_tedge(%d): capacity is NaN" % i)
+        self._ts[i] += cs
+        self._tt[i] += ct
+
+    def add_tedges(self, i, cap_source, cap_sink):
+        """Bulk add_tedge (numpy vectors, capacities broadcast; ids may repeat)."""
+        ids = np.asarray(i)
+        cs = np.broadcast_to(np.asarray(cap_source, np.float64), ids.shape).ravel()
+        ct = np.broadcast_to(np.asarray(cap_sink, np.float64), ids.shape).ravel()
+        ids = as_index(ids, "add_tedges: i")
+        self._check_ids(ids, "add_tedges")
+        self._check_caps(cs, "add_tedges: source")
+        self._check_caps(ct, "add_tedges: sink")
+        n = self._n
+        if ids.size * 4 < n:
+            np.add.at(self._ts, ids, cs)
+            np.add.at(self._tt, ids, ct)
+        else:
+            self._ts[:n] += np.bincount(ids, weights=cs, minlength=n)
+            self._tt[:n] += np.bincount(ids, weights=ct, minlength=n)
+
+    def add_grid_tedges(self, nodeids, sourcecaps, sinkcaps):
+        """add_tedges for a grid: arrays of (or broadcastable to) nodeids' shape."""
+        nodeids = np.asarray(nodeids)
+        if nodeids.size == 0:
+            return
+        self.add_tedges(nodeids, np.broadcast_to(np.asarray(sourcecaps, np.float64), nodeids.shape),
+                        np.broadcast_to(np.asarray(sinkcaps, np.float64), nodeids.shape))
+
+    def _push_terminals(self):
+        n = self._n
+        S, T = self._ts[:n], self._tt[:n]
+        both_inf = np.isinf(S) & np.isinf(T) & (S > 0) & (T > 0)
+        if both_inf.any():
+            k = int(np.flatnonzero(both_inf)[0])
+            raise InfiniteFlowError("maxflow: node %d has infinite capacity to both "
+                                    "terminals (the flow is unbounded)" % k)
+        with np.errstate(invalid="ignore"):
+            m = np.minimum(S, T)
+            m[np.isinf(m)] = 0.0  # -inf on one side: keep as is (invalid, reported by C)
+            ws, wt = S - m, T - m
+        ds, dt = ws - self._ps[:n], wt - self._pt[:n]
+        with np.errstate(invalid="ignore"):
+            ch = np.flatnonzero((ds != 0) | (dt != 0) | np.isnan(ds) | np.isnan(dt))
+        if ch.size:
+            if self._solved:
+                dsv, dtv = np.ascontiguousarray(ds[ch]), np.ascontiguousarray(dt[ch])
+                # inf -> inf gives nan deltas; those nodes did not change
+                dsv[np.isnan(dsv)] = 0.0
+                dtv[np.isnan(dtv)] = 0.0
+            else:
+                dsv, dtv = np.ascontiguousarray(ws[ch]), np.ascontiguousarray(wt[ch])
+            idx = np.ascontiguousarray(ch, dtype=_ffi.index_dtype)
+            st = fn("gcut_graph_add_tweights_bulk")(self._handle(), idx.size, ptr(idx),
+                                                   ptr(dsv), ptr(dtv))
+            self._check(st, "maxflow (terminal capacities)")
+            self._ps[:n], self._pt[:n] = ws, wt
+        return float(np.sum(m)) if n else 0.0
+
+    # ---- solving --------------------------------------------------------------------
+    def maxflow(self, reuse_trees=False):
+        """Compute the maximum flow (= minimum cut capacity) and return it.
+        reuse_trees: re-solve from the previous flow (Kohli-Torr), visiting only
+        nodes changed (or marked) since."""
+        const = self._push_terminals()
+        f = ctypes.c_double(0.0)
+        flags = REUSE_TREES if (reuse_trees and self._solved) else 0
+        st = fn("gcut_graph_maxflow")(self._handle(), flags, ctypes.byref(f))
+        self._check(st, "maxflow")
+        self._solved = True
+        self._flow = f.value + const
+        return self._flow
+
+    def get_segment(self, i):
+        """0 (SOURCE) or 1 (SINK) side of node i in the last minimum cut."""
+        r = fn("gcut_graph_segment")(self._handle(), int(i))
+        if r < 0:
+            if not self._solved:
+                raise RuntimeError("get_segment: no maxflow has run")
+            raise RangeError("get_segment: node %d not in [0,%d)" % (int(i), self._n))
+        return int(r)
+
+    def get_segments(self):
+        """uint8 array, side (0 source / 1 sink) of every node."""
+        n = self._n
+        out = np.empty(n, dtype=np.uint8)
+        st = fn("gcut_graph_get_segments")(self._handle(), ptr(out), n)
+        self._check(st, "get_segments")
+        return out
+
+    def get_grid_segments(self, nodeids):
+        """Boolean array shaped like nodeids: True where the node is on the SINK side."""
+        nodeids = np.asarray(nodeids)
+        ids = as_index(nodeids, "get_grid_segments")
+        self._check_ids(ids, "get_grid_segments")
+        return (self.get_segments()[ids] != 0).reshape(nodeids.shape)
+
+    def mark_node(self, i):
+        """Make the next maxflow(reuse_trees=True) revisit node i."""
+        self._check(fn("gcut_graph_mark_node")(self._handle(), int(i)), "mark_node(%d)" % int(i))
+
+    def mark_grid_nodes(self, nodeids):
+        for i in as_index(nodeids, "mark_grid_nodes"):
+            self.mark_node(int(i))
+
+    @property
+    def flow(self):
+        return self._flow
+
+    # ---- misc ----------------------------------------------------------------------
+    def set_option(self, name, value):
+        """name: 'max_nodes', 'max_arcs', 'memory_limit', 'algorithm', 'order', 'threads'."""
+        key = _OPTIONS[name] if isinstance(name, str) else int(name)
+        self._check(fn("gcut_graph_set_option")(self._handle(), key, float(value)),
+                    "set_option(%s)" % name)
+
+    def get_option(self, name):
+        key = _OPTIONS[name] if isinstance(name, str) else int(name)
+        v = ctypes.c_double()
+        self._check(fn("gcut_graph_get_option")(self._handle(), key, ctypes.byref(v)),
+                    "get_option(%s)" % name)
+        return v.value
+
+    def memory_used(self):
+        """Bytes held by the C graph."""
+        return int(fn("gcut_graph_memory_used")(self._handle()))
+
+    def reset(self):
+        """Remove all nodes and edges (keeps allocated memory)."""
+        fn("gcut_graph_reset")(self._handle())
+        self._n = 0
+        for name in ("_ts", "_tt", "_ps", "_pt"):
+            getattr(self, name)[:] = 0.0
+        self._solved = False
+        self._flow = 0.0
+
+    def __repr__(self):
+        if not self._h:
+            return "<gcut.Graph closed>"
+        return "<gcut.Graph nodes=%d edges=%d>" % (self._n, self.get_edge_count())
+
+
+def estimate_bytes(nodes, edges):
+    """Predicted bytes for a graph of that size (no allocation)."""
+    b = ctypes.c_double()
+    st = fn("gcut_graph_estimate_bytes")(float(nodes), float(edges), ctypes.byref(b))
+    if st:
+        _ffi.raise_for(st, prefix="estimate_bytes: ")
+    return b.value

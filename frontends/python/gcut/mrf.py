@@ -1,0 +1,217 @@
+"""Multi-label energies E(f) = sum_p D_p(f_p) + sum_pq w_pq V(f_p, f_q)
+(libgcut's gcut_mrf): alpha-expansion, alpha-beta swap and the exact convex
+optimizer.
+
+    >>> import numpy as np, gcut
+    >>> D = np.array([[0, 5, 5], [5, 0, 5], [5, 5, 0], [0, 5, 5]], float)
+    >>> m = gcut.MRF(4, 3)
+    >>> m.set_data_costs(D)
+    >>> m.set_smooth("potts", 1.0)
+    >>> m.add_neighbors([0, 1, 2], [1, 2, 3])
+    >>> m.optimize("expansion")
+    3.0
+    >>> m.get_labels()
+    array([0, 1, 2, 0], dtype=int32)
+"""
+
+import ctypes
+
+import numpy as np
+
+from . import _ffi
+from ._ffi import fn, ptr, as_index
+
+__all__ = ["MRF", "grid_offsets"]
+
+V_KINDS = {"potts": 1, "linear": 2, "quadratic": 3, "table": 4, "convex": 5}
+OPTIMIZERS = {"expansion": 1, "swap": 2, "exact": 3}
+FALLBACKS = {None: 0, "none": 0, "truncate": 1}
+MAX_CYCLES, SEED, FALLBACK, REUSE_FLOW = 1, 2, 3, 4
+STATS = {"cycles": 1, "moves": 2, "truncated": 3, "maxflow_seconds": 4, "energy": 5}
+
+
+def grid_offsets(connectivity):
+    """Forward offsets (dx, dy, dz) of a connectivity, in the library's order
+    (the order of the per-offset weight planes of MRF.set_grid)."""
+    f = fn("gcut_grid_offsets")
+    n = f(int(connectivity), None)
+    if n < 0:
+        from .errors import InvalidArgument
+        raise InvalidArgument("grid_offsets: unknown connectivity %r" % (connectivity,))
+    buf = np.zeros(3 * n, dtype=np.intc)
+    f(int(connectivity), ptr(buf))
+    return [tuple(int(v) for v in buf[3 * k:3 * k + 3]) for k in range(n)]
+
+
+class MRF(object):
+    """A multi-label energy on n_sites sites and n_labels labels."""
+
+    def __init__(self, n_sites, n_labels):
+        h = ctypes.c_void_p()
+        st = fn("gcut_mrf_create")(ctypes.byref(h), int(n_sites), int(n_labels), None)
+        if st:
+            _ffi.raise_for(st, prefix="gcut_mrf_create(%d, %d): " % (int(n_sites), int(n_labels)))
+        self._h = h
+        self.n_sites = int(n_sites)
+        self.n_labels = int(n_labels)
+        self._progress_cb = None
+
+    def close(self):
+        h, self._h = getattr(self, "_h", None), None
+        if h:
+            fn("gcut_mrf_free")(h)
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _handle(self):
+        if not self._h:
+            raise ValueError("MRF is closed")
+        return self._h
+
+    def _check(self, st, what):
+        if st:
+            _ffi.raise_for(st, fn("gcut_mrf_errmsg"), self._h, what + ": ")
+
+    @property
+    def errmsg(self):
+        return fn("gcut_mrf_errmsg")(self._handle()).decode("utf-8", "replace")
+
+    # ---- costs --------------------------------------------------------------------
+    def set_data_costs(self, D):
+        """D[p, l] (n_sites x n_labels, or flat).  float32 input stays float32."""
+        D = np.asarray(D)
+        if D.dtype == np.float32:
+            a = np.ascontiguousarray(D).ravel()
+            name = "gcut_mrf_set_data_costs_f"
+        else:
+            a = np.ascontiguousarray(D, dtype=np.float64).ravel()
+            name = "gcut_mrf_set_data_costs"
+        self._check(fn(name)(self._handle(), ptr(a), a.size), "set_data_costs")
+
+    def set_smooth(self, kind, scale=1.0, trunc=-1.0):
+        """kind 'potts' (V = scale*(a != b)), 'linear' (scale*min(|a-b|, trunc)),
+        'quadratic' (scale*min((a-b)^2, trunc)); trunc < 0: none."""
+        k = V_KINDS[kind] if isinstance(kind, str) else int(kind)
+        self._check(fn("gcut_mrf_set_smooth")(self._handle(), k, float(scale), float(trunc)),
+                    "set_smooth(%s)" % (kind,))
+
+    def set_smooth_table(self, V):
+        """V[a, b], an n_labels x n_labels table."""
+        v = np.ascontiguousarray(V, dtype=np.float64).ravel()
+        self._check(fn("gcut_mrf_set_smooth_table")(self._handle(), V_KINDS["table"], ptr(v), v.size),
+                    "set_smooth_table")
+
+    def set_smooth_convex(self, v):
+        """V(a, b) = v[|a - b|], v of length n_labels, convex."""
+        v = np.ascontiguousarray(v, dtype=np.float64).ravel()
+        self._check(fn("gcut_mrf_set_smooth_table")(self._handle(), V_KINDS["convex"], ptr(v), v.size),
+                    "set_smooth_convex")
+
+    # ---- neighbourhood ---------------------------------------------------------------
+    def add_neighbors(self, s1, s2, w=None):
+        """Pairs (s1[k], s2[k]) with weights w[k] >= 0 (None: all 1)."""
+        a, b = np.broadcast_arrays(np.asarray(s1), np.asarray(s2))
+        n = a.size
+        a = as_index(a, "add_neighbors: s1")
+        b = as_index(b, "add_neighbors: s2")
+        ww = None
+        if w is not None:
+            ww = np.ascontiguousarray(np.broadcast_to(np.asarray(w, np.float64), (n,)))
+        if n == 0:
+            return
+        self._check(fn("gcut_mrf_add_neighbors")(self._handle(), n, ptr(a), ptr(b),
+                                                 ptr(ww) if ww is not None else None),
+                    "add_neighbors(n=%d)" % n)
+
+    def set_grid(self, dims, connectivity=4, weights=None):
+        """Sites form a grid; dims = (width, height[, depth]) with x fastest.
+        weights: None (all 1) or an array of shape (n_offsets, n_sites) — plane k
+        holds, per site p, the weight of the edge p -> p + grid_offsets(c)[k]."""
+        d = list(int(v) for v in dims) + [1] * (3 - len(dims))
+        dd = np.array(d, dtype=_ffi.index_dtype)
+        wv = None
+        if weights is not None:
+            wv = np.ascontiguousarray(weights, dtype=np.float64).ravel()
+        self._check(fn("gcut_mrf_set_grid")(self._handle(), ptr(dd), int(connectivity),
+                                            ptr(wv) if wv is not None else None,
+                                            wv.size if wv is not None else 0),
+                    "set_grid(%r, %d)" % (tuple(d), int(connectivity)))
+
+    # ---- labels ------------------------------------------------------------------------
+    def set_labels(self, labels):
+        """Warm start: labels[p] in 0..n_labels-1."""
+        a = np.ascontiguousarray(np.asarray(labels), dtype=np.intc).ravel()
+        self._check(fn("gcut_mrf_set_labels")(self._handle(), ptr(a), a.size), "set_labels")
+
+    def get_labels(self):
+        out = np.empty(self.n_sites, dtype=np.intc)
+        self._check(fn("gcut_mrf_get_labels")(self._handle(), ptr(out), out.size), "get_labels")
+        return out
+
+    # ---- options / running ---------------------------------------------------------------
+    def set_option(self, key, value):
+        self._check(fn("gcut_mrf_set_option")(self._handle(), int(key), float(value)),
+                    "set_option(%d)" % int(key))
+
+    def set_progress(self, callback):
+        """callback(cycle, label, energy) after every move; return True to cancel
+        (optimize then raises gcut.Cancelled; the best labeling so far is kept)."""
+        if callback is None:
+            self._progress_cb = None
+            self._check(fn("gcut_mrf_set_progress")(self._handle(), _ffi.PROGRESS_FN(), None),
+                        "set_progress")
+            return
+
+        def tramp(ud, cycle, label, energy):
+            try:
+                return 1 if callback(cycle, label, energy) else 0
+            except Exception:   # never let a Python exception cross the C frame
+                return 1
+
+        self._progress_cb = _ffi.PROGRESS_FN(tramp)   # keep alive while set
+        self._check(fn("gcut_mrf_set_progress")(self._handle(), self._progress_cb, None),
+                    "set_progress")
+
+    def optimize(self, optimizer="expansion", max_cycles=None, seed=None, fallback=None,
+                 progress=None):
+        """Run 'expansion', 'swap' or 'exact'; returns the final energy.
+        max_cycles None/<=0: until convergence.  seed: None/0 = labels in order,
+        else shuffled with that seed.  fallback: None or 'truncate'."""
+        opt = OPTIMIZERS[optimizer] if isinstance(optimizer, str) else int(optimizer)
+        self.set_option(MAX_CYCLES, 0 if max_cycles is None else max_cycles)
+        self.set_option(SEED, 0 if seed is None else seed)
+        self.set_option(FALLBACK, FALLBACKS[fallback] if (fallback is None or isinstance(fallback, str))
+                        else int(fallback))
+        if progress is not None:
+            self.set_progress(progress)
+        e = ctypes.c_double()
+        try:
+            self._check(fn("gcut_mrf_optimize")(self._handle(), opt, ctypes.byref(e)),
+                        "optimize(%s)" % (optimizer,))
+        finally:
+            if progress is not None:
+                self.set_progress(None)
+        return e.value
+
+    def energy(self):
+        """E of the current labeling."""
+        e = ctypes.c_double()
+        self._check(fn("gcut_mrf_energy")(self._handle(), ctypes.byref(e)), "energy")
+        return e.value
+
+    def stat(self, name):
+        """'cycles', 'moves', 'truncated', 'maxflow_seconds', 'energy'."""
+        v = ctypes.c_double()
+        self._check(fn("gcut_mrf_stat")(self._handle(), STATS[name], ctypes.byref(v)),
+                    "stat(%s)" % name)
+        return v.value

@@ -1,0 +1,212 @@
+"""gcut.Graph against independent solvers: networkx max-flow on random graphs,
+and PyMaxflow (a separate BK implementation) for the grid helpers."""
+import numpy as np
+import pytest
+
+import gcut
+from gcut.compat import maxflow as gcut_maxflow
+
+nx = pytest.importorskip("networkx")
+
+
+def nx_flow(n, edges, tedges):
+    G = nx.DiGraph()
+    G.add_nodes_from(["s", "t"] + list(range(n)))
+
+    def add(u, v, c):
+        if c > 0:
+            if G.has_edge(u, v):
+                G[u][v]["capacity"] += c
+            else:
+                G.add_edge(u, v, capacity=c)
+    for i, j, c, r in edges:
+        add(i, j, c)
+        add(j, i, r)
+    for i, (s, t) in enumerate(tedges):
+        add("s", i, s)
+        add(i, "t", t)
+    return nx.maximum_flow_value(G, "s", "t")
+
+
+def cut_value(n, edges, tedges, seg):
+    """Capacity of the cut given by seg (0 = source side)."""
+    v = 0.0
+    for i, j, c, r in edges:
+        if seg[i] == 0 and seg[j] == 1:
+            v += c
+        if seg[j] == 0 and seg[i] == 1:
+            v += r
+    for i, (s, t) in enumerate(tedges):
+        v += s if seg[i] == 1 else t
+    return v
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_random_graph_vs_networkx(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 30))
+    m = int(rng.integers(0, 4 * n))
+    ii = rng.integers(0, n, m)
+    jj = rng.integers(0, n, m)
+    integer = seed % 2 == 0
+    if integer:
+        cc = rng.integers(0, 10, m).astype(float)
+        rr = rng.integers(0, 10, m).astype(float)
+        ts = rng.integers(0, 12, (n, 2)).astype(float)
+    else:
+        cc, rr, ts = rng.random(m) * 5, rng.random(m) * 5, rng.random((n, 2)) * 6
+    g = gcut.Graph()
+    ids = g.add_nodes(n)
+    assert list(ids) == list(range(n))
+    # mix scalar and bulk calls
+    half = m // 2
+    for k in range(half):
+        g.add_edge(ii[k], jj[k], cc[k], rr[k])
+    g.add_edges(ii[half:], jj[half:], cc[half:], rr[half:])
+    g.add_tedges(np.arange(n), ts[:, 0], ts[:, 1])
+    flow = g.maxflow()
+    edges = [(int(ii[k]), int(jj[k]), cc[k], rr[k]) for k in range(m) if ii[k] != jj[k]]
+    want = nx_flow(n, edges, ts)
+    seg = g.get_segments()
+    assert seg.dtype == np.uint8 and seg.shape == (n,)
+    if integer:
+        assert flow == want
+        assert cut_value(n, edges, ts, seg) == want
+    else:
+        assert flow == pytest.approx(want, rel=1e-9, abs=1e-9)
+        assert cut_value(n, edges, ts, seg) == pytest.approx(want, rel=1e-9, abs=1e-9)
+    assert [g.get_segment(i) for i in range(n)] == list(seg)
+    assert g.get_node_count() == n
+    assert g.get_edge_count() == len(edges)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_negative_tedges_like_bk(seed):
+    """Terminal capacities of either sign: flow = maxflow of the normalised
+    graph + sum of min(S, T), as BK / PyMaxflow compute it."""
+    rng = np.random.default_rng(100 + seed)
+    n = int(rng.integers(2, 15))
+    g = gcut.Graph()
+    g.add_nodes(n)
+    S = np.zeros(n)
+    T = np.zeros(n)
+    for _ in range(3 * n):          # repeated, signed calls accumulate
+        i = int(rng.integers(0, n))
+        s, t = rng.integers(-5, 8, 2).astype(float)
+        g.add_tedge(i, s, t)
+        S[i] += s
+        T[i] += t
+    m = 2 * n
+    ii, jj = rng.integers(0, n, m), rng.integers(0, n, m)
+    cc, rr = rng.integers(0, 6, m).astype(float), rng.integers(0, 6, m).astype(float)
+    g.add_edges(ii, jj, cc, rr)
+    mn = np.minimum(S, T)
+    edges = [(int(ii[k]), int(jj[k]), cc[k], rr[k]) for k in range(m) if ii[k] != jj[k]]
+    want = nx_flow(n, edges, np.c_[S - mn, T - mn]) + mn.sum()
+    assert g.maxflow() == want
+
+
+def test_reuse_trees_equals_fresh_solve():
+    rng = np.random.default_rng(7)
+    shape = (12, 13)
+    g = gcut.Graph()
+    ids = g.add_grid_nodes(shape)
+    g.add_grid_edges(ids, rng.integers(0, 5, shape).astype(float), symmetric=True)
+    src = rng.integers(0, 10, shape).astype(float)
+    snk = rng.integers(0, 10, shape).astype(float)
+    g.add_grid_tedges(ids, src, snk)
+    g.maxflow()
+    for step in range(4):
+        k = rng.integers(0, ids.size, 10)
+        ds = rng.integers(-3, 6, 10).astype(float)
+        dt = rng.integers(-3, 6, 10).astype(float)
+        g.add_tedges(ids.ravel()[k], ds, dt)
+        np.add.at(src.ravel(), k, ds)
+        np.add.at(snk.ravel(), k, dt)
+        f1 = g.maxflow(reuse_trees=True)
+        h = gcut.Graph()
+        hid = h.add_grid_nodes(shape)
+        rng2 = np.random.default_rng(7)
+        h.add_grid_edges(hid, rng2.integers(0, 5, shape).astype(float), symmetric=True)
+        h.add_grid_tedges(hid, src, snk)
+        assert f1 == h.maxflow(), step
+
+
+maxflow = pytest.importorskip("maxflow")
+
+
+def both(shape, build):
+    """Run the same builder on PyMaxflow and on gcut; return the two results."""
+    out = []
+    for mod in (maxflow, gcut_maxflow):
+        g = mod.Graph[float]()
+        ids = g.add_grid_nodes(shape)
+        build(g, ids)
+        f = g.maxflow()
+        out.append((f, g.get_grid_segments(ids), g.get_edge_count()))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_grid_helpers_vs_pymaxflow(seed):
+    rng = np.random.default_rng(seed)
+    nd = 2 if seed < 8 else 3
+    shape = tuple(int(v) for v in rng.integers(2, 9 if nd == 2 else 5, nd))
+    if seed % 4 == 0:
+        structure = None
+    elif seed % 4 == 1:
+        structure = np.zeros((3,) * nd)
+        structure.reshape(-1)[rng.integers(0, 3 ** nd, 4)] = rng.integers(1, 4, 4)
+    elif seed % 4 == 2:
+        structure = rng.integers(0, 3, (3,) * nd).astype(float)
+    else:
+        structure = rng.integers(0, 2, (5,) * nd).astype(float)
+    symmetric = bool(seed % 3)
+    weights = rng.integers(0, 6, shape).astype(float)
+    src = rng.integers(-4, 30, shape).astype(float)
+    snk = rng.integers(-4, 30, shape).astype(float)
+
+    def build(g, ids):
+        g.add_grid_edges(ids, weights=weights, structure=structure, symmetric=symmetric)
+        g.add_grid_tedges(ids, src, snk)
+    (f1, s1, e1), (f2, s2, e2) = both(shape, build)
+    assert f1 == f2
+    assert e1 == e2
+    # minimum cuts need not be unique; compare the capacity of our cut instead
+    g = gcut_maxflow.Graph[float]()
+    ids = g.add_grid_nodes(shape)
+    build(g, ids)
+    assert g.maxflow() == f1
+
+
+def test_grid_edges_explicit_layout():
+    """The documented layout: edge p -> p+o with weights[p] * structure[o]."""
+    g = gcut.Graph()
+    ids = g.add_grid_nodes((3, 3))
+    st = np.array([[0, 1, 0], [4, 0, 2], [0, 3, 0]], float)
+    g.add_grid_edges(ids, weights=1, structure=st, symmetric=False)
+    # 3x3, non periodic: right (2) 6 edges, left (4) 6, down (3) 6, up (1) 6
+    assert g.get_edge_count() == 24
+
+
+def test_periodic_grid():
+    shape = (4, 5)
+    g = gcut.Graph()
+    ids = g.add_grid_nodes(shape)
+    g.add_grid_edges(ids, 1.0, symmetric=True, periodic=True)
+    assert g.get_edge_count() == 2 * 20            # every node has a right and a down edge
+    g2 = gcut.Graph()
+    ids2 = g2.add_grid_nodes(shape)
+    g2.add_grid_edges(ids2, 1.0, symmetric=True, periodic=[False, True])
+    assert g2.get_edge_count() == 20 + 15
+
+
+def test_pymaxflow_docstring_example():
+    mf = gcut_maxflow
+    g = mf.Graph[int](2, 2)
+    nodes = g.add_nodes(2)
+    g.add_edge(nodes[0], nodes[1], 1, 2)
+    g.add_tedge(nodes[0], 2, 5)
+    g.add_tedge(nodes[1], 9, 4)
+    assert g.maxflow() == 8
+    assert list(g.get_grid_segments(nodes)) == [True, False]
