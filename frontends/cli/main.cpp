@@ -32,7 +32,7 @@ const char *const USAGE =
     "  describe SPEC                          list a spec's inputs, parameters, outputs\n"
     "  convert IN OUT [--scale S] [--colormap] copy an image/volume between formats\n"
     "  info FILE                              size, channels and value range of a file\n"
-    "  cameras FILE [--ref I]                 parse a camera set, print its geometry\n"
+    "  cameras FILE [--project X Y Z]        parse a camera set, print its geometry\n"
     "  help [COMMAND]                         this text, or a command's usage\n"
     "  --version                              gcut and libgcut versions\n"
     "Exit status: 0 success, 1 failure (message on stderr), 2 bad command line.\n";
@@ -47,6 +47,7 @@ const Cmd COMMANDS[] = {
     {"maxflow", gcli::cmd_maxflow, &gcli::MAXFLOW_USAGE},
     {"convert", gcli::cmd_convert, &gcli::CONVERT_USAGE},
     {"info", gcli::cmd_info, &gcli::CONVERT_USAGE},
+    {"cameras", gcli::cmd_cameras, &gcli::CAMERAS_USAGE},
 };
 
 const Cmd *find(const std::string &name) {
