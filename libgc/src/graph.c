@@ -1,0 +1,899 @@
+/*
+ * graph.c -- the gcut_graph API: storage, argument checks, dynamic capacity
+ * changes, options, memory accounting.  The max-flow itself is in
+ * maxflow_bk.c; the structure and its invariants are in graph_internal.h.
+ *
+ * Value types: capacities and flows are doubles.  Integer-valued inputs are
+ * exact: while every capacity given is an integer (or GCUT_INF), the graph
+ * keeps   sum |terminal capacities and deltas| < 2^53   and
+ * cap + rev < 2^53 for every edge; these bound every flow value, residual and
+ * partial sum the solver forms, so all arithmetic is exact.  A call that would
+ * break a bound fails with GCUT_EOVERFLOW.  Once a non-integer value is given,
+ * results are ordinary floating point and the bounds are not checked.
+ */
+#include <string.h>
+#include <math.h>
+#include "graph_internal.h"
+
+#define NONE GCUT__NONE
+
+static int is_int(double v) { return v == floor(v); }
+
+/* ---- allocation ---------------------------------------------------------------- */
+
+gcut_status gcut__graph_realloc(gcut_graph *g, void **p, size_t old_n, size_t new_n,
+                                const char *what)
+{
+    void *q;
+    if (new_n <= old_n && *p != NULL) return GCUT_OK;
+    if (g->mem.limit != 0 && new_n > old_n &&
+        (new_n - old_n > g->mem.limit || g->mem.live > g->mem.limit - (new_n - old_n)))
+        return gcut__fail(g->errmsg, GCUT_ELIMIT,
+                          "%s: memory limit of %lu bytes would be exceeded (%lu in use, %lu more needed)",
+                          what, (unsigned long)g->mem.limit, (unsigned long)g->mem.live,
+                          (unsigned long)(new_n - old_n));
+    q = gcut__realloc(&g->mem, *p, old_n, new_n);
+    if (q == NULL)
+        return gcut__fail(g->errmsg, GCUT_ENOMEM, "%s: out of memory (allocating %lu bytes)",
+                          what, (unsigned long)new_n);
+    *p = q;
+    return GCUT_OK;
+}
+
+/* Grow an array of elements of size `size` from *cap to at least `need`
+ * (1.5x growth, never past `limit` elements). */
+static gcut_status grow_array(gcut_graph *g, void **p, gcut_index *cap, gcut_index need,
+                              gcut_index limit, size_t size, const char *what)
+{
+    gcut_index nc;
+    size_t old_b, new_b;
+    gcut_status st;
+    if (need <= *cap && *p != NULL) return GCUT_OK;
+    nc = *cap + *cap / 2;
+    if (nc < need || nc > limit) nc = need;
+    if (nc < 16 && limit >= 16) nc = nc < need ? need : (need > 16 ? need : 16);
+    if (gcut__mul_size((size_t)nc, size, &new_b) != 0)
+        return gcut__fail(g->errmsg, GCUT_EOVERFLOW, "%s: %ld elements of %lu bytes overflow size_t",
+                          what, (long)nc, (unsigned long)size);
+    old_b = (size_t)*cap * size;
+    if (*p == NULL) old_b = 0;
+    st = gcut__graph_realloc(g, p, old_b, new_b, what);
+    if (st != GCUT_OK && nc > need) {
+        /* retry with exactly what is needed */
+        nc = need;
+        if (gcut__mul_size((size_t)nc, size, &new_b) != 0) return st;
+        st = gcut__graph_realloc(g, p, old_b, new_b, what);
+    }
+    if (st == GCUT_OK) *cap = nc;
+    return st;
+}
+
+/* ---- create / free ---------------------------------------------------------------- */
+
+static void init_fields(gcut_graph *g)
+{
+    g->errmsg[0] = '\0';
+    g->n_nodes = 0;
+    g->n_edges = 0;
+    g->csr = 0;
+    g->q1_first = g->q1_last = g->q2_first = g->q2_last = NONE;
+    g->time = 0;
+    g->flow = 0;
+    g->solved = 0;
+    g->ever_solved = 0;
+    g->inf_flow = 0;
+    g->n_changed = 0;
+    g->all_int = 1;
+    g->t_abs_sum = 0;
+    g->n_aug = 0;
+    g->n_orphans = 0;
+    if (g->nodes != NULL) {
+        memset(&g->nodes[0], 0, sizeof(gcut__node));
+        g->nodes[0].first = 0;
+    }
+}
+
+gcut_status gcut_graph_create(gcut_graph **out, gcut_index node_hint, gcut_index edge_hint,
+                              const gcut_allocator *a)
+{
+    gcut_graph *g;
+    gcut_status st = GCUT_OK;
+    if (out == NULL) return GCUT_EINVAL;
+    *out = NULL;
+    if (node_hint < 0 || edge_hint < 0) return GCUT_EINVAL;
+    g = (gcut_graph *)gcut__alloc_raw(a, sizeof(gcut_graph));
+    if (g == NULL) return GCUT_ENOMEM;
+    memset(g, 0, sizeof(*g));
+    gcut__mem_init(&g->mem, a);
+    g->nodes = NULL; g->arcs = NULL; g->ecap = NULL; g->edge_pos = NULL; g->orph = NULL;
+    g->node_cap = g->arc_cap = g->ecap_cap = g->edge_pos_cap = g->orph_cap = 0;
+    g->max_nodes = (double)(GCUT_INDEX_MAX - 1);
+    g->max_arcs = (double)(GCUT_INDEX_MAX - 1);
+    g->algorithm = GCUT_ALGO_AUTO;
+    g->order = GCUT_ORDER_NONE;
+    g->threads = 1;
+    g->time_limit = 0x7ffffff0;
+    /* sentinel node always present */
+    st = grow_array(g, (void **)&g->nodes, &g->node_cap,
+                    node_hint < GCUT_INDEX_MAX - 1 ? node_hint + 1 : GCUT_INDEX_MAX,
+                    GCUT_INDEX_MAX, sizeof(gcut__node), "create");
+    if (st == GCUT_OK && edge_hint > 0) {
+        gcut_index arcs = edge_hint <= (GCUT_INDEX_MAX - 1) / 2 ? 2 * edge_hint : GCUT_INDEX_MAX - 1;
+        st = grow_array(g, (void **)&g->arcs, &g->arc_cap, arcs, GCUT_INDEX_MAX - 1,
+                        sizeof(gcut__arc), "create");
+        if (st == GCUT_OK)
+            st = grow_array(g, (void **)&g->ecap, &g->ecap_cap, arcs / 2, GCUT_INDEX_MAX,
+                            sizeof(double), "create");
+    }
+    if (st != GCUT_OK) {
+        gcut_graph_free(g);
+        return st;
+    }
+    init_fields(g);
+    *out = g;
+    return GCUT_OK;
+}
+
+void gcut_graph_free(gcut_graph *g)
+{
+    gcut_allocator a;
+    if (g == NULL) return;
+    gcut__free(&g->mem, g->nodes, (size_t)g->node_cap * sizeof(gcut__node));
+    gcut__free(&g->mem, g->arcs, (size_t)g->arc_cap * sizeof(gcut__arc));
+    gcut__free(&g->mem, g->ecap, (size_t)g->ecap_cap * sizeof(double));
+    gcut__free(&g->mem, g->edge_pos, (size_t)g->edge_pos_cap * sizeof(gcut_index));
+    gcut__free(&g->mem, g->orph, (size_t)g->orph_cap * sizeof(gcut_index));
+    a = g->mem.a;
+    gcut__free_raw(&a, g, sizeof(gcut_graph));
+}
+
+const char *gcut_graph_errmsg(const gcut_graph *g)
+{
+    if (g == NULL) return "gcut_graph: NULL handle";
+    return g->errmsg;
+}
+
+void gcut_graph_reset(gcut_graph *g)
+{
+    if (g == NULL) return;
+    init_fields(g);
+}
+
+/* ---- options ------------------------------------------------------------------------ */
+
+gcut_status gcut_graph_set_option(gcut_graph *g, int option, double value)
+{
+    if (g == NULL) return GCUT_EINVAL;
+    if (value != value)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: option %d: value is NaN", option);
+    switch (option) {
+    case GCUT_OPT_MAX_NODES:
+    case GCUT_OPT_MAX_ARCS:
+        if (value < 0)
+            return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: option %d: negative limit %g",
+                              option, value);
+        if (value > (double)(GCUT_INDEX_MAX - 1)) value = (double)(GCUT_INDEX_MAX - 1);
+        value = floor(value + 0.5);
+        if (option == GCUT_OPT_MAX_NODES) g->max_nodes = value;
+        else g->max_arcs = value;
+        return GCUT_OK;
+    case GCUT_OPT_MEMORY_LIMIT:
+        if (value < 0)
+            return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: memory limit %g < 0", value);
+        if (value >= (double)((size_t)-1)) g->mem.limit = 0;
+        else g->mem.limit = (size_t)floor(value + 0.5);
+        return GCUT_OK;
+    case GCUT_OPT_ALGORITHM:
+        value = floor(value + 0.5);
+        if (value != GCUT_ALGO_AUTO && value != GCUT_ALGO_BK && value != GCUT_ALGO_EIBFS)
+            return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: unknown algorithm %g", value);
+        g->algorithm = (int)value;
+        return GCUT_OK;
+    case GCUT_OPT_ORDER:
+        value = floor(value + 0.5);
+        if (value < GCUT_ORDER_NONE || value > GCUT_ORDER_METIS)
+            return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: unknown order %g", value);
+        g->order = (int)value;
+        return GCUT_OK;
+    case GCUT_OPT_THREADS:
+        value = floor(value + 0.5);
+        if (value < 1 || value > 1024)
+            return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: threads %g not in [1,1024]",
+                              value);
+        g->threads = (int)value;
+        return GCUT_OK;
+    default:
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: unknown option %d", option);
+    }
+}
+
+gcut_status gcut_graph_get_option(const gcut_graph *g, int option, double *value)
+{
+    double v;
+    if (g == NULL || value == NULL) return GCUT_EINVAL;
+    switch (option) {
+    case GCUT_OPT_MAX_NODES: v = g->max_nodes; break;
+    case GCUT_OPT_MAX_ARCS: v = g->max_arcs; break;
+    case GCUT_OPT_MEMORY_LIMIT: v = (double)g->mem.limit; break;
+    case GCUT_OPT_ALGORITHM: v = g->algorithm; break;
+    case GCUT_OPT_ORDER: v = g->order; break;
+    case GCUT_OPT_THREADS: v = g->threads; break;
+    default:
+        return gcut__fail(((gcut_graph *)g)->errmsg, GCUT_EINVAL,
+                          "get_option: unknown option %d", option);
+    }
+    *value = v;
+    return GCUT_OK;
+}
+
+/* ---- nodes ------------------------------------------------------------------------- */
+
+gcut_status gcut_graph_add_nodes(gcut_graph *g, gcut_index n, gcut_index *first)
+{
+    gcut_index i, old = 0, end;
+    gcut_status st;
+    if (g == NULL) return GCUT_EINVAL;
+    old = g->n_nodes;
+    if (n < 0)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "add_nodes: n = %ld < 0", (long)n);
+    if ((double)n > g->max_nodes - (double)old)
+        return gcut__fail(g->errmsg, GCUT_ELIMIT,
+                          "add_nodes: %ld + %ld nodes exceed the node limit %.17g",
+                          (long)old, (long)n, g->max_nodes);
+    if (n > GCUT_INDEX_MAX - 2 - old)
+        return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
+                          "add_nodes: %ld + %ld nodes exceed the index range (%d-bit ids)",
+                          (long)old, (long)n, (int)(sizeof(gcut_index) * 8));
+    st = grow_array(g, (void **)&g->nodes, &g->node_cap, old + n + 1, GCUT_INDEX_MAX,
+                    sizeof(gcut__node), "add_nodes");
+    if (st != GCUT_OK) return st;
+    end = g->csr ? 2 * g->n_edges : 0;
+    for (i = old; i <= old + n; i++) {
+        gcut__node *p = &g->nodes[i];
+        p->tr_cap = 0;
+        p->first = end;
+        p->parent = NONE;
+        p->next = NONE;
+        p->dist = 0;
+        p->ts = 0;
+        p->is_sink = 0;
+        p->changed = 0;
+    }
+    g->n_nodes = old + n;
+    if (first != NULL) *first = old;
+    return GCUT_OK;
+}
+
+gcut_index gcut_graph_node_count(const gcut_graph *g) { return g == NULL ? 0 : g->n_nodes; }
+gcut_index gcut_graph_edge_count(const gcut_graph *g) { return g == NULL ? 0 : g->n_edges; }
+
+/* Mark node i for the next GCUT_REUSE_TREES solve (only meaningful once trees
+ * exist).  Between solves the active queue Q2 is the list of changed nodes. */
+static void mark_changed(gcut_graph *g, gcut_index i)
+{
+    gcut__node *p;
+    if (!g->solved) return;
+    p = &g->nodes[i];
+    if (p->changed) return;
+    p->changed = 1;
+    g->n_changed++;
+    if (p->next == NONE) {
+        if (g->q2_last != NONE) g->nodes[g->q2_last].next = i;
+        else g->q2_first = i;
+        g->q2_last = i;
+        p->next = i;
+    }
+}
+
+gcut_status gcut_graph_mark_node(gcut_graph *g, gcut_index i)
+{
+    if (g == NULL) return GCUT_EINVAL;
+    if (i < 0 || i >= g->n_nodes)
+        return gcut__fail(g->errmsg, GCUT_ERANGE, "mark_node: node %ld not in [0,%ld)", (long)i,
+                          (long)g->n_nodes);
+    mark_changed(g, i);
+    return GCUT_OK;
+}
+
+/* ---- CSR form ------------------------------------------------------------------------ */
+
+gcut_status gcut__graph_finalize(gcut_graph *g)
+{
+    gcut_index n = g->n_nodes, m = 2 * g->n_edges, i, a, e, b;
+    gcut_index *pos = NULL;
+    gcut__node *nodes = g->nodes;
+    gcut__arc *arcs = g->arcs, tmp;
+    gcut_status st;
+    size_t bytes;
+    gcut_index t;
+
+    if (g->csr) return GCUT_OK;
+    st = grow_array(g, (void **)&g->edge_pos, &g->edge_pos_cap, g->n_edges > 0 ? g->n_edges : 1,
+                    GCUT_INDEX_MAX, sizeof(gcut_index), "maxflow");
+    if (st != GCUT_OK) return st;
+    if (m > 0) {
+        if (gcut__mul_size((size_t)m, sizeof(gcut_index), &bytes) != 0)
+            return gcut__fail(g->errmsg, GCUT_EOVERFLOW, "maxflow: arc count overflows size_t");
+        st = gcut__graph_realloc(g, (void **)&pos, 0, bytes, "maxflow");
+        if (st != GCUT_OK) return st;
+    }
+    /* counting sort of the arcs by tail; tail(a) = head(a ^ 1) in EDGE form */
+    for (i = 0; i <= n; i++) nodes[i].first = 0;
+    for (a = 0; a < m; a++) nodes[arcs[a ^ 1].head].first++;
+    t = 0;
+    for (i = 0; i < n; i++) {
+        gcut_index c = nodes[i].first;
+        nodes[i].first = t;
+        t += c;
+    }
+    nodes[n].first = m;
+    for (a = 0; a < m; a++) pos[a] = nodes[arcs[a ^ 1].head].first++;
+    for (i = n - 1; i >= 1; i--) nodes[i].first = nodes[i - 1].first;
+    if (n > 0) nodes[0].first = 0;
+    for (e = 0; e < g->n_edges; e++) g->edge_pos[e] = pos[2 * e];
+    for (a = 0; a < m; a++) arcs[a].aux = pos[a ^ 1];
+    for (i = 0; i < n; i++)
+        if (nodes[i].parent >= 0) nodes[i].parent = pos[nodes[i].parent];
+    /* apply the permutation in place: arc a goes to pos[a] */
+    for (a = 0; a < m; a++) {
+        while (pos[a] != a) {
+            b = pos[a];
+            tmp = arcs[a]; arcs[a] = arcs[b]; arcs[b] = tmp;
+            pos[a] = pos[b]; pos[b] = b;
+        }
+    }
+    gcut__free(&g->mem, pos, bytes);
+    g->csr = 1;
+    return GCUT_OK;
+}
+
+/* CSR -> EDGE form (before adding edges to a solved graph). */
+static gcut_status unfinalize(gcut_graph *g, const char *what)
+{
+    gcut_index n = g->n_nodes, m = 2 * g->n_edges, i, a, e, b;
+    gcut_index *inv = NULL;
+    gcut__arc *arcs = g->arcs, tmp;
+    size_t bytes = 0;
+    gcut_status st;
+    if (!g->csr) return GCUT_OK;
+    if (m > 0) {
+        if (gcut__mul_size((size_t)m, sizeof(gcut_index), &bytes) != 0)
+            return gcut__fail(g->errmsg, GCUT_EOVERFLOW, "%s: arc count overflows size_t", what);
+        st = gcut__graph_realloc(g, (void **)&inv, 0, bytes, what);
+        if (st != GCUT_OK) return st;
+        for (e = 0; e < g->n_edges; e++) {
+            gcut_index p = g->edge_pos[e];
+            inv[p] = 2 * e;
+            inv[arcs[p].aux] = 2 * e + 1;
+        }
+        for (i = 0; i < n; i++)
+            if (g->nodes[i].parent >= 0) g->nodes[i].parent = inv[g->nodes[i].parent];
+        for (a = 0; a < m; a++) {
+            while (inv[a] != a) {
+                b = inv[a];
+                tmp = arcs[a]; arcs[a] = arcs[b]; arcs[b] = tmp;
+                inv[a] = inv[b]; inv[b] = b;
+            }
+        }
+        gcut__free(&g->mem, inv, bytes);
+    }
+    g->csr = 0;
+    return GCUT_OK;
+}
+
+gcut_status gcut__graph_solver_buffers(gcut_graph *g)
+{
+    return grow_array(g, (void **)&g->orph, &g->orph_cap, g->n_nodes > 0 ? g->n_nodes : 1,
+                      GCUT_INDEX_MAX, sizeof(gcut_index), "maxflow");
+}
+
+/* Arc indices of edge e in the current form. */
+static void edge_arcs(const gcut_graph *g, gcut_index e, gcut_index *fa, gcut_index *ra)
+{
+    if (g->csr) {
+        *fa = g->edge_pos[e];
+        *ra = g->arcs[*fa].aux;
+    } else {
+        *fa = 2 * e;
+        *ra = 2 * e + 1;
+    }
+}
+
+/* The caller's capacities of edge e and the flow i->j on it. */
+static void edge_state(const gcut_graph *g, gcut_index e, double *cap, double *rev, double *flow)
+{
+    gcut_index fa, ra;
+    double rf, rr, s = g->ecap[e], c, r, f;
+    edge_arcs(g, e, &fa, &ra);
+    rf = g->arcs[fa].r_cap;
+    rr = g->arcs[ra].r_cap;
+    if (rf == GCUT_INF) {
+        c = GCUT_INF;
+        r = s;
+        f = (rr == GCUT_INF) ? 0 : rr - r;
+    } else {
+        c = s;
+        r = (rr == GCUT_INF) ? GCUT_INF : rf + rr - c;
+        if (r < 0) r = 0; /* rounding (non-integer capacities only) */
+        f = c - rf;
+    }
+    if (cap) *cap = c;
+    if (rev) *rev = r;
+    if (flow) *flow = f;
+}
+
+/* ---- edges ------------------------------------------------------------------------------ */
+
+static gcut_status check_edge_args(gcut_graph *g, const char *what, size_t k, gcut_index i,
+                                   gcut_index j, double cap, double rev, int *all_int)
+{
+    if (i < 0 || i >= g->n_nodes || j < 0 || j >= g->n_nodes) {
+        gcut_index bad = (i < 0 || i >= g->n_nodes) ? i : j;
+        if (k == (size_t)-1)
+            return gcut__fail(g->errmsg, GCUT_ERANGE, "%s: node %ld not in [0,%ld)", what,
+                              (long)bad, (long)g->n_nodes);
+        return gcut__fail(g->errmsg, GCUT_ERANGE, "%s: edge %lu: node %ld not in [0,%ld)", what,
+                          (unsigned long)k, (long)bad, (long)g->n_nodes);
+    }
+    if (!(cap >= 0) || !(rev >= 0)) {
+        double bad = !(cap >= 0) ? cap : rev;
+        if (k == (size_t)-1)
+            return gcut__fail(g->errmsg, GCUT_EINVAL,
+                              "%s(%ld, %ld): capacity %g is negative or NaN", what, (long)i,
+                              (long)j, bad);
+        return gcut__fail(g->errmsg, GCUT_EINVAL,
+                          "%s: edge %lu (%ld, %ld): capacity %g is negative or NaN", what,
+                          (unsigned long)k, (long)i, (long)j, bad);
+    }
+    if (*all_int && (!is_int(cap) || !is_int(rev))) *all_int = 0;
+    if (*all_int) {
+        double s = (cap == GCUT_INF ? 0 : cap) + (rev == GCUT_INF ? 0 : rev);
+        if (s >= GCUT_EXACT_LIMIT)
+            return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
+                              "%s(%ld, %ld): integer capacities %.17g + %.17g reach 2^53: results "
+                              "would not be exact",
+                              what, (long)i, (long)j, cap, rev);
+    }
+    return GCUT_OK;
+}
+
+/* Room for k more edges (arcs, ecap); may switch to EDGE form. */
+static gcut_status reserve_edges(gcut_graph *g, size_t k, const char *what)
+{
+    gcut_index need;
+    gcut_status st;
+    double narcs = 2.0 * ((double)g->n_edges + (double)k);
+    if (narcs > g->max_arcs)
+        return gcut__fail(g->errmsg, GCUT_ELIMIT,
+                          "%s: %ld + %lu edges (%.17g arcs) exceed the arc limit %.17g", what,
+                          (long)g->n_edges, (unsigned long)k, narcs, g->max_arcs);
+    if (narcs > (double)(GCUT_INDEX_MAX - 1))
+        return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
+                          "%s: %.17g arcs exceed the index range (%d-bit ids)", what, narcs,
+                          (int)(sizeof(gcut_index) * 8));
+    need = (gcut_index)narcs;
+    st = grow_array(g, (void **)&g->arcs, &g->arc_cap, need, GCUT_INDEX_MAX - 1,
+                    sizeof(gcut__arc), what);
+    if (st != GCUT_OK) return st;
+    st = grow_array(g, (void **)&g->ecap, &g->ecap_cap, need / 2, GCUT_INDEX_MAX,
+                    sizeof(double), what);
+    if (st != GCUT_OK) return st;
+    if (g->csr) {
+        st = unfinalize(g, what);
+        if (st != GCUT_OK) return st;
+    }
+    return GCUT_OK;
+}
+
+static void put_edge(gcut_graph *g, gcut_index i, gcut_index j, double cap, double rev)
+{
+    gcut_index e = g->n_edges, a = 2 * e;
+    g->arcs[a].head = j;
+    g->arcs[a].aux = 0;
+    g->arcs[a].r_cap = cap;
+    g->arcs[a + 1].head = i;
+    g->arcs[a + 1].aux = 0;
+    g->arcs[a + 1].r_cap = rev;
+    g->ecap[e] = (cap == GCUT_INF) ? rev : cap;
+    g->n_edges = e + 1;
+    mark_changed(g, i);
+    mark_changed(g, j);
+}
+
+gcut_status gcut_graph_add_edge(gcut_graph *g, gcut_index i, gcut_index j, double cap,
+                                double rev, gcut_index *edge)
+{
+    gcut_status st;
+    int all_int;
+    if (g == NULL) return GCUT_EINVAL;
+    all_int = g->all_int;
+    st = check_edge_args(g, "add_edge", (size_t)-1, i, j, cap, rev, &all_int);
+    if (st != GCUT_OK) return st;
+    if (i == j) {
+        if (edge != NULL) *edge = -1;
+        return GCUT_OK;
+    }
+    st = reserve_edges(g, 1, "add_edge");
+    if (st != GCUT_OK) return st;
+    g->all_int = all_int;
+    if (edge != NULL) *edge = g->n_edges;
+    put_edge(g, i, j, cap, rev);
+    return GCUT_OK;
+}
+
+gcut_status gcut_graph_add_edges(gcut_graph *g, size_t n, const gcut_index *i,
+                                 const gcut_index *j, const double *cap, const double *rev)
+{
+    gcut_status st;
+    int all_int;
+    size_t k, real = 0;
+    if (g == NULL) return GCUT_EINVAL;
+    if (n == 0) return GCUT_OK;
+    if (i == NULL || j == NULL || cap == NULL || rev == NULL)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "add_edges: NULL array (n = %lu)",
+                          (unsigned long)n);
+    all_int = g->all_int;
+    for (k = 0; k < n; k++) {
+        st = check_edge_args(g, "add_edges", k, i[k], j[k], cap[k], rev[k], &all_int);
+        if (st != GCUT_OK) return st;
+        if (i[k] != j[k]) real++;
+    }
+    if (real == 0) return GCUT_OK;
+    st = reserve_edges(g, real, "add_edges");
+    if (st != GCUT_OK) return st;
+    g->all_int = all_int;
+    for (k = 0; k < n; k++)
+        if (i[k] != j[k]) put_edge(g, i[k], j[k], cap[k], rev[k]);
+    return GCUT_OK;
+}
+
+/* ---- t-links --------------------------------------------------------------------------
+ * Adding (ds, dt) to node i's (source, sink) capacities.  With r = tr_cap,
+ * a = max(r,0) + ds and b = max(-r,0) + dt are the new residual t-link
+ * capacities; min(a,b) can be sent straight through, so
+ *     flow += min(a, b),  tr_cap = a - b
+ * keeps the cut identity of graph_internal.h for deltas of either sign. */
+static void apply_tweights(gcut_graph *g, gcut_index i, double ds, double dt)
+{
+    gcut__node *p = &g->nodes[i];
+    double r = p->tr_cap;
+    double a = (r > 0 ? r : 0) + ds, b = (r < 0 ? -r : 0) + dt;
+    double m = a < b ? a : b;
+    if (m == GCUT_INF) {
+        g->inf_flow = 1;
+        p->tr_cap = 0;
+    } else {
+        g->flow += m;
+        p->tr_cap = a - b;
+    }
+    mark_changed(g, i);
+}
+
+static gcut_status check_tweights(gcut_graph *g, const char *what, size_t k, gcut_index i,
+                                  double cs, double ct, int *all_int, double *abs_sum)
+{
+    char where[64];
+    if (k == (size_t)-1) gcut__format(where, sizeof where, "node %ld", (long)i);
+    else gcut__format(where, sizeof where, "entry %lu (node %ld)", (unsigned long)k, (long)i);
+    if (i < 0 || i >= g->n_nodes)
+        return gcut__fail(g->errmsg, GCUT_ERANGE, "%s: node %ld not in [0,%ld)%s%s", what,
+                          (long)i, (long)g->n_nodes, k == (size_t)-1 ? "" : " at ",
+                          k == (size_t)-1 ? "" : where);
+    if (cs != cs || ct != ct || cs == -GCUT_INF || ct == -GCUT_INF)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "%s: %s: capacity %g is NaN or -inf", what,
+                          where, (cs != cs || cs == -GCUT_INF) ? cs : ct);
+    if (!g->ever_solved && (cs < 0 || ct < 0))
+        return gcut__fail(g->errmsg, GCUT_EINVAL,
+                          "%s: %s: negative capacity %g before the first maxflow", what, where,
+                          cs < 0 ? cs : ct);
+    if (*all_int && (!is_int(cs) || !is_int(ct))) *all_int = 0;
+    if (*all_int) {
+        *abs_sum += (cs == GCUT_INF ? 0 : fabs(cs)) + (ct == GCUT_INF ? 0 : fabs(ct));
+        if (*abs_sum >= GCUT_EXACT_LIMIT)
+            return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
+                              "%s: %s: integer terminal capacities sum to %.17g >= 2^53: results "
+                              "would not be exact",
+                              what, where, *abs_sum);
+    }
+    return GCUT_OK;
+}
+
+gcut_status gcut_graph_add_tweights(gcut_graph *g, gcut_index i, double cap_source,
+                                    double cap_sink)
+{
+    gcut_status st;
+    int all_int;
+    double s;
+    if (g == NULL) return GCUT_EINVAL;
+    all_int = g->all_int;
+    s = g->t_abs_sum;
+    st = check_tweights(g, "add_tweights", (size_t)-1, i, cap_source, cap_sink, &all_int, &s);
+    if (st != GCUT_OK) return st;
+    g->all_int = all_int;
+    g->t_abs_sum = s;
+    apply_tweights(g, i, cap_source, cap_sink);
+    return GCUT_OK;
+}
+
+gcut_status gcut_graph_add_tweights_bulk(gcut_graph *g, size_t n, const gcut_index *i,
+                                         const double *cap_source, const double *cap_sink)
+{
+    gcut_status st;
+    int all_int;
+    double s;
+    size_t k;
+    if (g == NULL) return GCUT_EINVAL;
+    if (n == 0) return GCUT_OK;
+    if (i == NULL || cap_source == NULL || cap_sink == NULL)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "add_tweights_bulk: NULL array (n = %lu)",
+                          (unsigned long)n);
+    all_int = g->all_int;
+    s = g->t_abs_sum;
+    for (k = 0; k < n; k++) {
+        st = check_tweights(g, "add_tweights_bulk", k, i[k], cap_source[k], cap_sink[k],
+                            &all_int, &s);
+        if (st != GCUT_OK) return st;
+    }
+    g->all_int = all_int;
+    g->t_abs_sum = s;
+    for (k = 0; k < n; k++) apply_tweights(g, i[k], cap_source[k], cap_sink[k]);
+    return GCUT_OK;
+}
+
+/* ---- dynamic edge changes ---------------------------------------------------------------
+ * New absolute capacities (cap, rev) for edge e = (i, j) with flow f:
+ *   r(i->j) = cap - f, r(j->i) = rev + f.
+ * If cap < f, the excess d = f - cap is pushed back (r(i->j) = 0,
+ * r(j->i) = cap + rev); the cut identity then needs -d[i in S] + d[j in S],
+ * i.e. the sink capacity of i lowered by d and that of j raised by d
+ * (apply_tweights handles negative deltas).  Symmetrically if rev < -f. */
+gcut_status gcut_graph_set_edge_capacity(gcut_graph *g, gcut_index edge, double cap, double rev)
+{
+    gcut_index fa, ra, i, j;
+    double oc, orv, f, rf, rr, d = 0, s;
+    int all_int, dir = 0;
+    if (g == NULL) return GCUT_EINVAL;
+    if (edge < 0 || edge >= g->n_edges)
+        return gcut__fail(g->errmsg, GCUT_ERANGE, "set_edge_capacity: edge %ld not in [0,%ld)",
+                          (long)edge, (long)g->n_edges);
+    edge_arcs(g, edge, &fa, &ra);
+    i = g->arcs[ra].head;
+    j = g->arcs[fa].head;
+    all_int = g->all_int;
+    {
+        gcut_status st = check_edge_args(g, "set_edge_capacity", (size_t)-1, i, j, cap, rev,
+                                         &all_int);
+        if (st != GCUT_OK) return st;
+    }
+    edge_state(g, edge, &oc, &orv, &f);
+    if (oc == GCUT_INF && orv == GCUT_INF && (cap != GCUT_INF || rev != GCUT_INF) &&
+        g->arcs[fa].r_cap == GCUT_INF && g->ever_solved)
+        return gcut__fail(g->errmsg, GCUT_EUNSUPPORTED,
+                          "set_edge_capacity: edge %ld is infinite in both directions; its flow "
+                          "is not tracked, so it cannot be made finite after a maxflow (rebuild "
+                          "the graph)",
+                          (long)edge);
+    rf = (cap == GCUT_INF) ? GCUT_INF : cap - f;
+    rr = (rev == GCUT_INF) ? GCUT_INF : rev + f;
+    if (rf < 0) { d = -rf; dir = 1; }
+    else if (rr < 0) { d = -rr; dir = -1; }
+    s = g->t_abs_sum;
+    if (all_int && dir != 0) {
+        s += 2 * d;
+        if (s >= GCUT_EXACT_LIMIT)
+            return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
+                              "set_edge_capacity: edge %ld: terminal sums reach 2^53: results "
+                              "would not be exact",
+                              (long)edge);
+    }
+    g->all_int = all_int;
+    g->t_abs_sum = s;
+    if (dir == 1) {
+        rf = 0;
+        rr = (rev == GCUT_INF) ? GCUT_INF : rev + cap;
+        apply_tweights(g, i, 0, -d);
+        apply_tweights(g, j, 0, d);
+    } else if (dir == -1) {
+        rr = 0;
+        rf = (cap == GCUT_INF) ? GCUT_INF : cap + rev;
+        apply_tweights(g, j, 0, -d);
+        apply_tweights(g, i, 0, d);
+    }
+    g->arcs[fa].r_cap = rf;
+    g->arcs[ra].r_cap = rr;
+    g->ecap[edge] = (cap == GCUT_INF) ? rev : cap;
+    mark_changed(g, i);
+    mark_changed(g, j);
+    return GCUT_OK;
+}
+
+/* ---- solve ---------------------------------------------------------------------------------- */
+
+gcut_status gcut_graph_maxflow(gcut_graph *g, int flags, double *flow)
+{
+    gcut_status st;
+    if (g == NULL) return GCUT_EINVAL;
+    if (flags & ~GCUT_REUSE_TREES)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "maxflow: unknown flags 0x%u",
+                          (unsigned)flags);
+    if (g->inf_flow)
+        return gcut__fail(g->errmsg, GCUT_EINFINITE,
+                          "maxflow: a node has infinite source and sink capacity");
+    st = gcut__graph_finalize(g);
+    if (st != GCUT_OK) return st;
+    st = gcut__graph_solver_buffers(g);
+    if (st != GCUT_OK) return st;
+    switch (g->algorithm) {
+#ifdef GCUT_HAVE_MAXFLOW_ALT
+    case GCUT_ALGO_EIBFS:
+        st = gcut__maxflow_alt(g, flags, flow);
+        break;
+#else
+    case GCUT_ALGO_EIBFS:
+        return gcut__fail(g->errmsg, GCUT_EUNSUPPORTED,
+                          "maxflow: algorithm %d (GCUT_ALGO_EIBFS) is not built in", g->algorithm);
+#endif
+    default:
+        st = gcut__maxflow_bk(g, flags, flow);
+        break;
+    }
+    if (st == GCUT_OK) g->errmsg[0] = '\0';
+    return st;
+}
+
+/* ---- results ------------------------------------------------------------------------------- */
+
+int gcut_graph_segment(const gcut_graph *g, gcut_index i)
+{
+    const gcut__node *p;
+    if (g == NULL || i < 0 || i >= g->n_nodes || !g->ever_solved) return -1;
+    p = &g->nodes[i];
+    return (p->parent != NONE && p->is_sink) ? GCUT_SINK : GCUT_SOURCE;
+}
+
+gcut_status gcut_graph_get_segments(const gcut_graph *g, unsigned char *out, size_t n)
+{
+    gcut_index i;
+    gcut_graph *gm = (gcut_graph *)g;
+    if (g == NULL) return GCUT_EINVAL;
+    if (out == NULL && n != 0)
+        return gcut__fail(gm->errmsg, GCUT_EINVAL, "get_segments: NULL output");
+    if (n != (size_t)g->n_nodes)
+        return gcut__fail(gm->errmsg, GCUT_EINVAL, "get_segments: n = %lu but the graph has %ld nodes",
+                          (unsigned long)n, (long)g->n_nodes);
+    if (!g->ever_solved)
+        return gcut__fail(gm->errmsg, GCUT_EMISUSE, "get_segments: no maxflow has run");
+    for (i = 0; i < g->n_nodes; i++) {
+        const gcut__node *p = &g->nodes[i];
+        out[i] = (unsigned char)((p->parent != NONE && p->is_sink) ? GCUT_SINK : GCUT_SOURCE);
+    }
+    return GCUT_OK;
+}
+
+gcut_status gcut_graph_edge_flow(const gcut_graph *g, gcut_index edge, double *flow,
+                                 double *residual_fwd, double *residual_rev)
+{
+    gcut_index fa, ra;
+    if (g == NULL) return GCUT_EINVAL;
+    if (edge < 0 || edge >= g->n_edges)
+        return gcut__fail(((gcut_graph *)g)->errmsg, GCUT_ERANGE,
+                          "edge_flow: edge %ld not in [0,%ld)", (long)edge, (long)g->n_edges);
+    edge_arcs(g, edge, &fa, &ra);
+    edge_state(g, edge, NULL, NULL, flow);
+    if (residual_fwd) *residual_fwd = g->arcs[fa].r_cap;
+    if (residual_rev) *residual_rev = g->arcs[ra].r_cap;
+    return GCUT_OK;
+}
+
+double gcut_graph_flow(const gcut_graph *g) { return g == NULL ? 0 : g->flow; }
+
+/* ---- memory --------------------------------------------------------------------------------- */
+
+size_t gcut_graph_memory_used(const gcut_graph *g)
+{
+    if (g == NULL) return 0;
+    return g->mem.live + sizeof(gcut_graph);
+}
+
+/* Peak bytes of a graph built with exact hints and solved once:
+ *   sizeof(gcut_graph)
+ *   + (nodes + 1) * sizeof(node)        nodes (+ sentinel)
+ *   + nodes * sizeof(gcut_index)        orphan buffer
+ *   + 2 * edges * sizeof(arc)           arcs
+ *   + edges * sizeof(double)            caller capacity per edge
+ *   + edges * sizeof(gcut_index)        edge -> arc map (CSR)
+ *   + 2 * edges * sizeof(gcut_index)    temporary permutation of the first solve
+ * With 32-bit ids: 36 bytes per node and 52 per edge (+8 per edge while the
+ * first solve sorts the arcs); with GCUT_INDEX64: 56 and 64 (+16). */
+gcut_status gcut_graph_estimate_bytes(double nodes, double edges, double *bytes)
+{
+    if (bytes == NULL) return GCUT_EINVAL;
+    if (!(nodes >= 0) || !(edges >= 0) || nodes == GCUT_INF || edges == GCUT_INF) return GCUT_EINVAL;
+    *bytes = (double)sizeof(gcut_graph) + (nodes + 1) * (double)sizeof(gcut__node) +
+             nodes * (double)sizeof(gcut_index) + 2 * edges * (double)sizeof(gcut__arc) +
+             edges * (double)sizeof(double) + edges * (double)sizeof(gcut_index) +
+             2 * edges * (double)sizeof(gcut_index);
+    return GCUT_OK;
+}
+
+/* ---- consistency check (tests) --------------------------------------------------------------- */
+
+int gcut__graph_check(gcut_graph *g)
+{
+    gcut_index n = g->n_nodes, m = 2 * g->n_edges, i, a, k, steps;
+    gcut__node *nodes = g->nodes;
+    gcut__arc *arcs = g->arcs;
+    for (a = 0; a < m; a++) {
+        if (arcs[a].head < 0 || arcs[a].head >= n) {
+            gcut__fail(g->errmsg, GCUT_EINVAL, "check: arc %ld head %ld out of range", (long)a,
+                       (long)arcs[a].head);
+            return -1;
+        }
+        if (!(arcs[a].r_cap >= 0)) {
+            gcut__fail(g->errmsg, GCUT_EINVAL, "check: arc %ld residual %g", (long)a, arcs[a].r_cap);
+            return -1;
+        }
+    }
+    if (g->csr) {
+        if (nodes[0].first != 0 || nodes[n].first != m) {
+            gcut__fail(g->errmsg, GCUT_EINVAL, "check: CSR bounds");
+            return -1;
+        }
+        for (i = 0; i < n; i++) {
+            if (nodes[i].first > nodes[i + 1].first) {
+                gcut__fail(g->errmsg, GCUT_EINVAL, "check: CSR order at node %ld", (long)i);
+                return -1;
+            }
+            for (a = nodes[i].first; a < nodes[i + 1].first; a++) {
+                gcut_index s = arcs[a].aux;
+                if (s < 0 || s >= m || arcs[s].aux != a || arcs[s].head != i) {
+                    gcut__fail(g->errmsg, GCUT_EINVAL, "check: sister of arc %ld", (long)a);
+                    return -1;
+                }
+            }
+        }
+    }
+    if (g->solved) {
+        for (i = 0; i < n; i++) {
+            gcut_index pa = nodes[i].parent;
+            if (pa == GCUT__ORPHAN) {
+                gcut__fail(g->errmsg, GCUT_EINVAL, "check: orphan %ld after solve", (long)i);
+                return -1;
+            }
+            if (pa >= 0) {
+                gcut_index h = arcs[pa].head;
+                double cap;
+                if (g->csr && !(pa >= nodes[i].first && pa < nodes[i + 1].first)) {
+                    gcut__fail(g->errmsg, GCUT_EINVAL, "check: parent arc of %ld not its own",
+                               (long)i);
+                    return -1;
+                }
+                if (nodes[h].parent == NONE || nodes[h].is_sink != nodes[i].is_sink) {
+                    gcut__fail(g->errmsg, GCUT_EINVAL, "check: parent of %ld in another tree",
+                               (long)i);
+                    return -1;
+                }
+                cap = nodes[i].is_sink ? arcs[pa].r_cap
+                                       : arcs[g->csr ? arcs[pa].aux : (pa ^ 1)].r_cap;
+                if (!(cap > 0)) {
+                    gcut__fail(g->errmsg, GCUT_EINVAL, "check: saturated parent link at %ld",
+                               (long)i);
+                    return -1;
+                }
+            } else if (pa == GCUT__TERMINAL) {
+                if (nodes[i].is_sink ? !(nodes[i].tr_cap < 0) : !(nodes[i].tr_cap > 0)) {
+                    gcut__fail(g->errmsg, GCUT_EINVAL, "check: saturated t-link at %ld", (long)i);
+                    return -1;
+                }
+            }
+            /* no cycles: the path to the root is at most n long */
+            for (k = i, steps = 0; nodes[k].parent >= 0 && steps <= n; steps++)
+                k = arcs[nodes[k].parent].head;
+            if (steps > n) {
+                gcut__fail(g->errmsg, GCUT_EINVAL, "check: cycle through %ld", (long)i);
+                return -1;
+            }
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,126 @@
+/*
+ * graph_internal.h -- the gcut_graph structure shared by graph.c (API, storage,
+ * checks), maxflow_bk.c (Boykov-Kolmogorov) and any further max-flow algorithm
+ * (maxflow_alt.c).  Not API.
+ *
+ * Storage has two forms:
+ *
+ *  EDGE form (g->csr == 0; while the graph is being built).  Edge e owns arcs
+ *    2e (i->j) and 2e+1 (j->i): sister(a) == a ^ 1 and the tail of arc a is
+ *    arcs[a ^ 1].head.  node.first and arc.aux are unused.
+ *
+ *  CSR form (g->csr == 1; made by gcut__graph_finalize at the first maxflow).
+ *    Arcs are sorted by tail: the arcs leaving node i are
+ *    arcs[nodes[i].first .. nodes[i+1].first) (nodes[n] is a sentinel), and
+ *    arc.aux is the index of the sister arc.  edge_pos[e] is the position of
+ *    edge e's forward arc (i->j); its reverse is arcs[edge_pos[e]].aux.
+ *    Adding an edge in CSR form converts back to EDGE form (gcut__graph_unfinalize).
+ *
+ * Flow state (both forms), the "cut identity": for every s-t cut X,
+ *    original_cut(X) == g->flow + residual_cut(X),
+ * where the residual graph has arc capacities arcs[a].r_cap, a source->i
+ * capacity max(tr_cap,0) and an i->sink capacity max(-tr_cap,0).  Every call
+ * that changes capacities keeps this identity (see add_tweights in graph.c), so
+ * a solve may start from any state and its final g->flow is the minimum cut.
+ */
+#ifndef GCUT_GRAPH_INTERNAL_H
+#define GCUT_GRAPH_INTERNAL_H
+
+#include "gcut_internal.h"
+
+/* Special values of node.parent. */
+#define GCUT__NONE     (-1) /* free node: in no search tree                    */
+#define GCUT__TERMINAL (-2) /* child of its terminal (source if !is_sink)       */
+#define GCUT__ORPHAN   (-3) /* in a tree, parent link lost, waiting for adoption */
+
+typedef struct gcut__arc {
+    gcut_index head;  /* node the arc points to                                   */
+    gcut_index aux;   /* CSR form: index of the sister (reverse) arc; EDGE: unused */
+    double r_cap;     /* residual capacity, >= 0 (GCUT_INF allowed)               */
+} gcut__arc;          /* 16 bytes (24 with GCUT_INDEX64)                          */
+
+typedef struct gcut__node {
+    double tr_cap;     /* residual terminal capacity: > 0 from the source, < 0 to
+                          the sink (the two t-links are collapsed into one value) */
+    gcut_index first;  /* CSR form: first arc leaving the node (nodes[i+1].first
+                          ends the range); EDGE form: unused                    */
+    gcut_index parent; /* arc from this node to its parent in its search tree
+                          (tree S: flow goes parent->node through sister(parent);
+                          tree T: node->parent through parent), or GCUT__NONE /
+                          GCUT__TERMINAL / GCUT__ORPHAN                          */
+    gcut_index next;   /* next node in the active queue (itself if last), or
+                          GCUT__NONE if not queued.  Between solves the queue Q2
+                          holds exactly the nodes marked changed                 */
+    gcut_index dist;   /* DIST: distance estimate to the terminal (thesis 5.2.5) */
+    int ts;            /* TS: timestamp of dist (<= g->time)                     */
+    unsigned char is_sink; /* tree membership when parent != GCUT__NONE: 0 S, 1 T */
+    unsigned char changed; /* marked for the next GCUT_REUSE_TREES solve         */
+} gcut__node;          /* 32 bytes (48 with GCUT_INDEX64)                        */
+
+struct gcut_graph {
+    gcut__mem mem;                 /* counting allocator; mem.limit = option   */
+    char errmsg[GCUT_ERRMSG_SIZE]; /* last failure ("" if none)                 */
+
+    gcut__node *nodes;   /* n_nodes + 1 entries used (sentinel), node_cap allocated */
+    gcut_index n_nodes, node_cap;
+    gcut__arc *arcs;     /* 2 * n_edges used, arc_cap allocated                   */
+    gcut_index n_edges, arc_cap;
+    double *ecap;        /* per edge: the caller's capacity of arc i->j; when that is
+                            infinite (r_cap of the arc is then GCUT_INF too), the
+                            capacity of j->i.  The other one is derived from the
+                            invariant r(i->j) + r(j->i) == cap + rev             */
+    gcut_index ecap_cap;
+    gcut_index *edge_pos;/* CSR form only: see above; NULL or stale in EDGE form  */
+    gcut_index edge_pos_cap;
+    int csr;             /* storage form                                         */
+
+    /* solver state */
+    gcut_index *orph;    /* orphan buffer, orph_cap >= n_nodes entries            */
+    gcut_index orph_cap;
+    gcut_index q1_first, q1_last, q2_first, q2_last; /* active queues (GCUT__NONE empty) */
+    int time;            /* TIME counter of the marking heuristic                */
+    int time_limit;      /* renormalise TS when time reaches this (tests lower it) */
+    double flow;         /* see the cut identity above                           */
+    int solved;          /* trees are valid (last maxflow completed)             */
+    int ever_solved;     /* a maxflow has completed once: negative t-deltas allowed */
+    int inf_flow;        /* a node got infinite source and sink capacity         */
+    gcut_index n_changed;
+
+    /* exactness of integer-valued inputs (GCUT_EXACT_LIMIT) */
+    int all_int;         /* every capacity given so far is integer-valued (or inf) */
+    double t_abs_sum;    /* sum of |finite terminal deltas| (bounds |flow|, |tr_cap|) */
+
+    /* options */
+    double max_nodes, max_arcs;
+    int algorithm, order, threads;
+
+    /* statistics of the last solve */
+    long n_aug, n_orphans;
+};
+
+/* Bring the arcs into CSR form (no-op if already).  GCUT_ENOMEM/GCUT_ELIMIT with
+ * the graph unchanged on failure. */
+gcut_status gcut__graph_finalize(gcut_graph *g);
+/* Ensure the solver buffers (orph) fit n_nodes. */
+gcut_status gcut__graph_solver_buffers(gcut_graph *g);
+
+/* The Boykov-Kolmogorov max-flow (maxflow_bk.c).  Requires CSR form and solver
+ * buffers.  flags: 0 or GCUT_REUSE_TREES (only honoured when g->solved).  On
+ * GCUT_OK sets g->flow, g->solved = g->ever_solved = 1 and *flow. */
+gcut_status gcut__maxflow_bk(gcut_graph *g, int flags, double *flow);
+
+#ifdef GCUT_HAVE_MAXFLOW_ALT
+/* A second algorithm (maxflow_alt.c), same contract as gcut__maxflow_bk. */
+gcut_status gcut__maxflow_alt(gcut_graph *g, int flags, double *flow);
+#endif
+
+/* Internal consistency check of the storage and trees (tests): 0 if OK, else
+ * writes a description into g->errmsg and returns -1. */
+int gcut__graph_check(gcut_graph *g);
+
+/* Allocation helpers distinguishing the memory limit (GCUT_ELIMIT) from a
+ * failed allocation (GCUT_ENOMEM).  *p is untouched on failure. */
+gcut_status gcut__graph_realloc(gcut_graph *g, void **p, size_t old_n, size_t new_n,
+                                const char *what);
+
+#endif /* GCUT_GRAPH_INTERNAL_H */

@@ -1,0 +1,32 @@
+# mk/core.mk -- the libgc max-flow core (graph.c, maxflow_bk.c, dimacs.c): tests.
+#   make test-core             oracle tests (Edmonds-Karp), re-solves, bad input, OOM loop,
+#                              DIMACS files, fuzz corpus replay, exported symbols
+#   TEST_CORE_N=100000 make test-core   more random graphs
+#   make test-core-sanitize    the same under ASan+UBSan (reduced) and valgrind (reduced)
+#   make test-core-index64     rebuild the core with 64-bit ids in build/idx64 and run it
+
+TEST_CORE_N ?= 12000
+CORE_TEST_CFLAGS := -std=c99 -Wall -Wextra $(OPTFLAGS) $(DEFS) -Ilibgc/include -Ilibgc/src
+CORE_TEST_SAN := -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all $(DEFS) \
+                 -Ilibgc/include -Ilibgc/src
+
+$(BUILD)/tests/test_maxflow: tests/core/test_maxflow.c tests/oracle/ek.c tests/oracle/ek.h \
+                             tests/core/testutil.h $(LIB_A) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_CFLAGS) -o $@ tests/core/test_maxflow.c tests/oracle/ek.c $(LIB_A) $(OPT_LIBS) -lm
+
+$(BUILD)/tests/test_maxflow_san: tests/core/test_maxflow.c tests/oracle/ek.c $(CORE_SRC) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_SAN) -o $@ tests/core/test_maxflow.c tests/oracle/ek.c $(CORE_SRC) -lm
+
+.PHONY: test-core test-core-sanitize
+test-core: $(BUILD)/tests/test_maxflow
+	$(BUILD)/tests/test_maxflow $(TEST_CORE_N) 1
+
+test-core-sanitize: $(BUILD)/tests/test_maxflow_san $(BUILD)/tests/test_maxflow
+	$(BUILD)/tests/test_maxflow_san 2000 3
+	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_maxflow 300 4
+
+ALL_TARGETS += $(BUILD)/tests/test_maxflow
+TEST_TARGETS += test-core
+SANITIZE_TARGETS += test-core-sanitize

@@ -1,0 +1,298 @@
+/*
+ * test_maxflow.c -- the BK max-flow against the Edmonds-Karp oracle
+ * (tests/oracle/ek.c) on seeded random graphs and grids:
+ *   - flow value equal to the oracle's;
+ *   - the cut reported by gcut_graph_segment has capacity == flow, computed from
+ *     the original capacities (so it is a minimum cut);
+ *   - edge flows within their capacities, residuals consistent;
+ *   - internal consistency (gcut__graph_check: CSR, sisters, trees acyclic,
+ *     parent links unsaturated);
+ *   - dynamic re-solves: after random add_tweights (either sign),
+ *     set_edge_capacity, new nodes and new edges, a GCUT_REUSE_TREES solve gives
+ *     the oracle's value, and so does a fresh graph built from scratch.
+ * Usage: test_maxflow [n_random_cases] [seed]   (defaults 12000, 1)
+ */
+#include <math.h>
+#include "testutil.h"
+#include "graph_internal.h"
+#include "../oracle/ek.h"
+
+typedef struct { int i, j; double cap, rev; } medge;
+typedef struct {
+    int n, m;
+    double *cs, *ct;
+    medge *e;
+} model;
+
+static void model_free(model *md) { free(md->cs); free(md->ct); free(md->e); }
+
+static double ek_of(const model *md, int *side)
+{
+    ek_graph eg;
+    int k;
+    double f;
+    ek_init(&eg, md->n);
+    for (k = 0; k < md->n; k++) ek_add_tweights(&eg, k, md->cs[k], md->ct[k]);
+    for (k = 0; k < md->m; k++) ek_add_edge(&eg, md->e[k].i, md->e[k].j, md->e[k].cap, md->e[k].rev);
+    f = ek_maxflow(&eg, side);
+    ek_free(&eg);
+    return f;
+}
+
+/* Cut capacity of gcut's segmentation under the model's capacities. */
+static double cut_of(const model *md, const gcut_graph *g)
+{
+    double c = 0;
+    int k;
+    for (k = 0; k < md->n; k++) {
+        if (gcut_graph_segment(g, k) == GCUT_SOURCE) c += md->ct[k];
+        else c += md->cs[k];
+    }
+    for (k = 0; k < md->m; k++) {
+        int si = gcut_graph_segment(g, md->e[k].i), sj = gcut_graph_segment(g, md->e[k].j);
+        if (si == GCUT_SOURCE && sj == GCUT_SINK) c += md->e[k].cap;
+        if (sj == GCUT_SOURCE && si == GCUT_SINK) c += md->e[k].rev;
+    }
+    return c;
+}
+
+static gcut_graph *build(const model *md, int bulk)
+{
+    gcut_graph *g;
+    int k;
+    if (gcut_graph_create(&g, md->n, md->m, NULL) != GCUT_OK) return NULL;
+    gcut_graph_add_nodes(g, md->n, NULL);
+    if (bulk) {
+        gcut_index *ii = malloc(sizeof(gcut_index) * (md->m + md->n + 1)), *jj = malloc(sizeof(gcut_index) * (md->m + 1));
+        double *c = malloc(sizeof(double) * (md->m + md->n + 1)), *r = malloc(sizeof(double) * (md->m + md->n + 1));
+        for (k = 0; k < md->m; k++) { ii[k] = md->e[k].i; jj[k] = md->e[k].j; c[k] = md->e[k].cap; r[k] = md->e[k].rev; }
+        CHECK(gcut_graph_add_edges(g, md->m, ii, jj, c, r) == GCUT_OK, "%s", gcut_graph_errmsg(g));
+        for (k = 0; k < md->n; k++) { ii[k] = k; c[k] = md->cs[k]; r[k] = md->ct[k]; }
+        CHECK(gcut_graph_add_tweights_bulk(g, md->n, ii, c, r) == GCUT_OK, "%s", gcut_graph_errmsg(g));
+        free(ii); free(jj); free(c); free(r);
+    } else {
+        for (k = 0; k < md->n; k++) gcut_graph_add_tweights(g, k, md->cs[k], md->ct[k]);
+        for (k = 0; k < md->m; k++) {
+            gcut_index id;
+            CHECK(gcut_graph_add_edge(g, md->e[k].i, md->e[k].j, md->e[k].cap, md->e[k].rev, &id) == GCUT_OK, "%s", gcut_graph_errmsg(g));
+            CHECK(id == (md->e[k].i == md->e[k].j ? -1 : k) || md->e[k].i == md->e[k].j, "edge id %ld", (long)id);
+        }
+    }
+    return g;
+}
+
+static double rcap(rng *r, int real)
+{
+    if (rng_int(r, 4) == 0) return 0;
+    if (real) return rng_unit(r) * 10;
+    return (double)rng_int(r, 10);
+}
+
+static int close_enough(double a, double b, int real)
+{
+    if (!real) return a == b;
+    return fabs(a - b) <= 1e-9 * (1 + fabs(a) + fabs(b));
+}
+
+/* Check everything about a solved g against the model. */
+static void verify(const model *md, gcut_graph *g, double flow, const char *what, unsigned long seed, int real)
+{
+    double ref = ek_of(md, NULL), cut = cut_of(md, g);
+    int k;
+    CHECK(close_enough(flow, ref, real), "%s seed %lu: flow %.17g, oracle %.17g", what, seed, flow, ref);
+    CHECK(close_enough(cut, ref, real), "%s seed %lu: cut capacity %.17g, oracle flow %.17g", what, seed, cut, ref);
+    CHECK(close_enough(gcut_graph_flow(g), flow, real), "%s: gcut_graph_flow", what);
+    CHECK(gcut__graph_check(g) == 0, "%s seed %lu: %s", what, seed, gcut_graph_errmsg(g));
+    for (k = 0; k < gcut_graph_edge_count(g); k++) {
+        double f, rf, rr;
+        CHECK(gcut_graph_edge_flow(g, k, &f, &rf, &rr) == GCUT_OK, "edge_flow");
+        CHECK(rf >= 0 && rr >= 0, "%s seed %lu: edge %d residuals %g %g", what, seed, k, rf, rr);
+    }
+}
+
+/* Map model edges (self-loops skipped) to gcut edge ids: with add_edge order
+ * they coincide except that loops get no id; build the model without loops. */
+static void random_model(model *md, rng *r, int n, int m, int real)
+{
+    int k;
+    md->n = n; md->m = 0;
+    md->cs = calloc(n + 1, sizeof(double));
+    md->ct = calloc(n + 1, sizeof(double));
+    md->e = calloc(m + 64, sizeof(medge));
+    for (k = 0; k < n; k++) {
+        int kind = rng_int(r, 4);
+        if (kind == 0) md->cs[k] = rcap(r, real);
+        else if (kind == 1) md->ct[k] = rcap(r, real);
+        else if (kind == 2) { md->cs[k] = rcap(r, real); md->ct[k] = rcap(r, real); }
+    }
+    for (k = 0; k < m && n >= 2; k++) {
+        int i = rng_int(r, n), j = rng_int(r, n);
+        if (i == j) continue;
+        md->e[md->m].i = i; md->e[md->m].j = j;
+        md->e[md->m].cap = rcap(r, real); md->e[md->m].rev = rng_int(r, 2) ? rcap(r, real) : 0;
+        md->m++;
+    }
+}
+
+static void random_cases(int ncases, unsigned long seed0)
+{
+    int c;
+    for (c = 0; c < ncases; c++) {
+        unsigned long seed = seed0 * 1000003UL + (unsigned long)c;
+        rng r;
+        model md;
+        gcut_graph *g;
+        double flow;
+        int n, m, real, round, st;
+        rng_seed(&r, seed);
+        n = 1 + rng_int(&r, c % 10 == 0 ? 40 : 14);
+        m = rng_int(&r, 4 * n + 1);
+        real = (c % 7 == 3);
+        random_model(&md, &r, n, m, real);
+        g = build(&md, c & 1);
+        if (c % 50 == 7) gcut_graph_add_edge(g, 0, 0, 5, 5, NULL); /* loop: no-op */
+        st = gcut_graph_maxflow(g, 0, &flow);
+        CHECK(st == GCUT_OK, "seed %lu: %s", seed, gcut_graph_errmsg(g));
+        verify(&md, g, flow, "fresh", seed, real);
+
+        /* dynamic re-solves */
+        for (round = 0; round < 3 && (c % 3 == 0); round++) {
+            int changes = 1 + rng_int(&r, 4), q;
+            int reuse = rng_int(&r, 4) != 0;
+            gcut_graph *fresh;
+            double ffresh;
+            for (q = 0; q < changes; q++) {
+                int kind = rng_int(&r, 5), i = rng_int(&r, md.n);
+                if (kind <= 1) {
+                    /* new absolute t-link caps -> deltas of either sign */
+                    double ncs = rcap(&r, real), nct = rcap(&r, real);
+                    CHECK(gcut_graph_add_tweights(g, i, ncs - md.cs[i], nct - md.ct[i]) == GCUT_OK, "%s", gcut_graph_errmsg(g));
+                    md.cs[i] = ncs; md.ct[i] = nct;
+                } else if (kind == 2 && md.m > 0) {
+                    int e = rng_int(&r, md.m);
+                    double nc = rcap(&r, real), nr = rcap(&r, real);
+                    CHECK(gcut_graph_set_edge_capacity(g, e, nc, nr) == GCUT_OK, "%s", gcut_graph_errmsg(g));
+                    md.e[e].cap = nc; md.e[e].rev = nr;
+                } else if (kind == 3 && md.m < m + 60) {
+                    int j = rng_int(&r, md.n);
+                    if (i != j) {
+                        gcut_index id;
+                        medge *e = &md.e[md.m];
+                        e->i = i; e->j = j; e->cap = rcap(&r, real); e->rev = rcap(&r, real);
+                        CHECK(gcut_graph_add_edge(g, i, j, e->cap, e->rev, &id) == GCUT_OK, "%s", gcut_graph_errmsg(g));
+                        CHECK(id == md.m, "id");
+                        md.m++;
+                    }
+                } else if (kind == 4) {
+                    /* a new node with t-links and an edge */
+                    gcut_index nid;
+                    CHECK(gcut_graph_add_nodes(g, 1, &nid) == GCUT_OK, "add_nodes");
+                    md.cs = realloc(md.cs, sizeof(double) * (md.n + 1));
+                    md.ct = realloc(md.ct, sizeof(double) * (md.n + 1));
+                    md.cs[md.n] = rcap(&r, real); md.ct[md.n] = rcap(&r, real);
+                    gcut_graph_add_tweights(g, nid, md.cs[md.n], md.ct[md.n]);
+                    md.n++;
+                    if (md.m < m + 60) {
+                        medge *e = &md.e[md.m];
+                        e->i = (int)nid; e->j = i; e->cap = rcap(&r, real); e->rev = rcap(&r, real);
+                        gcut_graph_add_edge(g, e->i, e->j, e->cap, e->rev, NULL);
+                        md.m++;
+                    }
+                }
+            }
+            st = gcut_graph_maxflow(g, reuse ? GCUT_REUSE_TREES : 0, &flow);
+            CHECK(st == GCUT_OK, "seed %lu: %s", seed, gcut_graph_errmsg(g));
+            verify(&md, g, flow, reuse ? "reuse" : "resolve", seed, real);
+            if (getenv("DBG") && !close_enough(flow, ek_of(&md, NULL), real)) {
+                double f2;
+                gcut_graph_maxflow(g, 0, &f2);
+                fprintf(stderr, "  re-run fresh on same graph: %.17g\n", f2);
+            }
+            fresh = build(&md, 0);
+            CHECK(gcut_graph_maxflow(fresh, 0, &ffresh) == GCUT_OK, "fresh");
+            CHECK(close_enough(ffresh, flow, real), "seed %lu: reuse %.17g != fresh %.17g", seed, flow, ffresh);
+            gcut_graph_free(fresh);
+        }
+        gcut_graph_free(g);
+        model_free(&md);
+    }
+}
+
+/* Grids (N4 or N8), segmentation-like: data terms at every pixel, weights. */
+static void grid_cases(unsigned long seed0)
+{
+    int c;
+    for (c = 0; c < 24; c++) {
+        unsigned long seed = seed0 * 7919UL + (unsigned long)c;
+        rng r;
+        model md;
+        int W = 5 + (c * 7) % 40, H = 4 + (c * 5) % 30, n8 = c & 1, x, y, k;
+        gcut_graph *g;
+        double flow;
+        rng_seed(&r, seed);
+        md.n = W * H; md.m = 0;
+        md.cs = calloc(md.n, sizeof(double)); md.ct = calloc(md.n, sizeof(double));
+        md.e = calloc(md.n * 4 + 1, sizeof(medge));
+        for (k = 0; k < md.n; k++) {
+            int v = rng_int(&r, 21) - 10;
+            if (v > 0) md.cs[k] = v; else md.ct[k] = -v;
+        }
+        for (y = 0; y < H; y++)
+            for (x = 0; x < W; x++) {
+                int p = y * W + x;
+                int dx[4] = {1, 0, 1, -1}, dy[4] = {0, 1, 1, 1}, d;
+                for (d = 0; d < (n8 ? 4 : 2); d++) {
+                    int xx = x + dx[d], yy = y + dy[d];
+                    double w;
+                    if (xx < 0 || xx >= W || yy >= H) continue;
+                    w = (double)(1 + rng_int(&r, 6));
+                    md.e[md.m].i = p; md.e[md.m].j = yy * W + xx; md.e[md.m].cap = w; md.e[md.m].rev = w;
+                    md.m++;
+                }
+            }
+        g = build(&md, 1);
+        CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK, "grid");
+        verify(&md, g, flow, "grid", seed, 0);
+        /* interactive-segmentation style change: new seeds, re-solve */
+        for (k = 0; k < 10; k++) {
+            int p = rng_int(&r, md.n);
+            double ncs = rng_int(&r, 2) ? 50 : 0, nct = ncs > 0 ? 0 : 50;
+            gcut_graph_add_tweights(g, p, ncs - md.cs[p], nct - md.ct[p]);
+            md.cs[p] = ncs; md.ct[p] = nct;
+        }
+        CHECK(gcut_graph_maxflow(g, GCUT_REUSE_TREES, &flow) == GCUT_OK, "grid reuse");
+        verify(&md, g, flow, "grid reuse", seed, 0);
+        gcut_graph_free(g);
+        model_free(&md);
+    }
+}
+
+/* TS renormalisation: a tiny time limit forces it all the time. */
+static void renorm_cases(void)
+{
+    int c;
+    for (c = 0; c < 300; c++) {
+        rng r;
+        model md;
+        gcut_graph *g;
+        double flow;
+        rng_seed(&r, 4242 + c);
+        random_model(&md, &r, 2 + rng_int(&r, 30), rng_int(&r, 100), 0);
+        g = build(&md, 0);
+        g->time_limit = 3 + c % 5;
+        CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK, "renorm");
+        verify(&md, g, flow, "renorm", (unsigned long)c, 0);
+        gcut_graph_free(g);
+        model_free(&md);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    int n = argc > 1 ? atoi(argv[1]) : 12000;
+    unsigned long seed = argc > 2 ? strtoul(argv[2], NULL, 10) : 1;
+    random_cases(n, seed);
+    grid_cases(seed);
+    renorm_cases();
+    return t_report("test_maxflow");
+}
