@@ -1,6 +1,27 @@
 /*
  * gcut_spec.h -- the .gce energy-spec language (part of gcut.h; include gcut.h).
- * Owned by the DSL work (docs/dsl.md); this first version fixes the shape only.
+ * The language is described in docs/dsl.md; the specs shipped are in energies/.
+ *
+ * Life cycle (every call returns a gcut_status; the message of the last failure
+ * is gcut_spec_errmsg(s), "file:line:col: message" when it concerns the text):
+ *
+ *     gcut_spec *s;  gcut_diag dg;  gcut_array out;  double e;
+ *     if (gcut_spec_parse_file(&s, "energies/stereo-potts.gce", NULL, &dg) != GCUT_OK) {
+ *         fprintf(stderr, "%s:%d:%d: %s\n", dg.source, dg.line, dg.col, dg.msg);
+ *         return 1;                                       (s is NULL then)
+ *     }
+ *     gcut_spec_set_param_str(s, "disparities", "16");    range-checked, names the param
+ *     gcut_spec_bind(s, "left", &left);                   gcut_array, float samples, copied
+ *     gcut_spec_bind(s, "right", &right);                 sizes checked against other inputs
+ *     if (gcut_spec_run(s, &e) != GCUT_OK) puts(gcut_spec_errmsg(s));
+ *     gcut_spec_output(s, 0, NULL, &out);                 first declared output (e.g. disparity*scale)
+ *     gcut_spec_free(s);
+ *
+ * Parsing also checks the spec with the parameters' defaults (names, contexts,
+ * shapes, label set, and whether the smooth term suits the optimizer: metric for
+ * expansion, semimetric for swap, convex in a-b for exact, regular for binary).
+ * Checks that depend on values set later are repeated by gcut_spec_check and by
+ * gcut_spec_build/run, and are reported at the offending term's line:col.
  */
 #ifndef GCUT_SPEC_H
 #define GCUT_SPEC_H
@@ -11,7 +32,8 @@ extern "C" {
 
 typedef struct gcut_spec gcut_spec;
 
-/* Where a parse/check error was found.  Columns are 1-based bytes, tab = 1. */
+/* Where a parse/check error was found.  Columns are 1-based bytes, tab = 1.
+ * line == 0 when the error has no place in the text (e.g. file not found). */
 typedef struct gcut_diag {
     char source[256];
     int line, col;
@@ -25,6 +47,141 @@ typedef struct gcut_array {
     int c;
     float *data;
 } gcut_array;
+
+/* ---- limits (enforced; exceeding one is GCUT_ELIMIT with file:line:col) ---- */
+#define GCUT_SPEC_MAX_BYTES      (1L << 20) /* size of a spec text                  */
+#define GCUT_SPEC_MAX_TOKEN      256        /* bytes in one token (number, string)  */
+#define GCUT_SPEC_MAX_NAME       63         /* bytes in a name                      */
+#define GCUT_SPEC_MAX_DEPTH      64         /* expression nesting depth             */
+#define GCUT_SPEC_MAX_NODES      8192       /* expression nodes in a spec           */
+#define GCUT_SPEC_MAX_STATEMENTS 512        /* statements in a spec                 */
+#define GCUT_SPEC_MAX_INPUTS     16
+#define GCUT_SPEC_MAX_PARAMS     64
+#define GCUT_SPEC_MAX_LETS       128
+#define GCUT_SPEC_MAX_OUTPUTS    8
+#define GCUT_SPEC_MAX_FIXES      8
+#define GCUT_SPEC_MAX_LABELS     1024       /* labels in a labeling model           */
+#define GCUT_SPEC_MAX_PROGRAM    1024       /* compiled instructions per term       */
+#define GCUT_SPEC_MAX_CHANNELS   4
+
+/* Cost used for "inf" data costs in labeling models (the binary model uses true
+ * infinite t-links). */
+#define GCUT_SPEC_HARD_COST 1e9
+
+/* ---- input kinds and parameter types (describe) --------------------------- */
+#define GCUT_SPEC_IN_GRAY    1 /* 2-D, 1 channel                                  */
+#define GCUT_SPEC_IN_RGB     2 /* 2-D, 3 channels                                 */
+#define GCUT_SPEC_IN_VOLUME  3 /* 3-D, 1 channel                                  */
+#define GCUT_SPEC_IN_SEEDS   4 /* 2-D or 3-D, 1 channel: 255 object, 0 bkg, else free */
+#define GCUT_SPEC_IN_CAMERAS 5 /* camera set (multi-view models; see docs/dsl.md)  */
+
+#define GCUT_SPEC_P_INT    1
+#define GCUT_SPEC_P_REAL   2
+#define GCUT_SPEC_P_BOOL   3
+#define GCUT_SPEC_P_CHOICE 4 /* value = index of the chosen name                  */
+
+/* Statistics (gcut_spec_stat). */
+#define GCUT_SPEC_STAT_BUILD_SECONDS    1 /* evaluating data costs, weights, seeds   */
+#define GCUT_SPEC_STAT_OPTIMIZE_SECONDS 2 /* graph construction + max-flow(s)        */
+#define GCUT_SPEC_STAT_ENERGY           3
+#define GCUT_SPEC_STAT_LABELS           4
+#define GCUT_SPEC_STAT_SITES            5
+#define GCUT_SPEC_STAT_CYCLES           6
+#define GCUT_SPEC_STAT_SMOOTH_KIND      7 /* GCUT_V_* chosen for the smooth term      */
+
+/* ---- parse ------------------------------------------------------------------
+ * text[0..len) need not be NUL-terminated; name is used in messages (may be NULL:
+ * "<spec>").  On failure *out is NULL and diag (may be NULL) holds the place and
+ * the message; the status is GCUT_EPARSE (syntax, names, types), GCUT_ELIMIT,
+ * GCUT_ENOTREGULAR (smooth term unfit for the optimizer), GCUT_ERANGE (a default
+ * outside its range), GCUT_ENOMEM or GCUT_EIO. */
+GCUT_API gcut_status gcut_spec_parse(gcut_spec **out, const char *text, size_t len,
+                                     const char *name, const gcut_allocator *a,
+                                     gcut_diag *diag);
+GCUT_API gcut_status gcut_spec_parse_file(gcut_spec **out, const char *path,
+                                          const gcut_allocator *a, gcut_diag *diag);
+GCUT_API void gcut_spec_free(gcut_spec *s);
+
+/* Message of the last failure on s ("" if none); never NULL. */
+GCUT_API const char *gcut_spec_errmsg(const gcut_spec *s);
+/* The place of the last failure on s (line 0 if none or not in the text). */
+GCUT_API const gcut_diag *gcut_spec_last_diag(const gcut_spec *s);
+
+/* ---- describe ----------------------------------------------------------------
+ * Strings returned stay valid until gcut_spec_free.  Indices are 0-based in
+ * declaration order. */
+GCUT_API const char *gcut_spec_description(const gcut_spec *s); /* "" if none      */
+GCUT_API int gcut_spec_input_count(const gcut_spec *s);
+/* kind GCUT_SPEC_IN_*, bits 8/16 (0: not stated), doc "" if none.  Any out
+ * pointer may be NULL. */
+GCUT_API gcut_status gcut_spec_input_info(const gcut_spec *s, int i, const char **name,
+                                          int *kind, int *bits, const char **doc);
+GCUT_API int gcut_spec_param_count(const gcut_spec *s);
+/* type GCUT_SPEC_P_*; value = the current value (the default until set; NaN for
+ * an input-dependent default not yet computed); lo/hi the documented range;
+ * deflt = the default as written ("16", "sqrt(avg(...))"); choices = the names of
+ * a choice parameter separated by '|' ("" otherwise). */
+GCUT_API gcut_status gcut_spec_param_info(const gcut_spec *s, int i, const char **name,
+                                          int *type, double *value, double *lo,
+                                          double *hi, const char **deflt,
+                                          const char **choices, const char **doc);
+GCUT_API int gcut_spec_output_count(const gcut_spec *s);
+GCUT_API gcut_status gcut_spec_output_info(const gcut_spec *s, int i, const char **name,
+                                           const char **doc);
+/* A ready-made text listing (what `gcut describe` prints), NUL-terminated into
+ * buf[0..size); *needed (may be NULL) receives the full length + 1. */
+GCUT_API gcut_status gcut_spec_describe(const gcut_spec *s, char *buf, size_t size,
+                                        size_t *needed);
+
+/* ---- parameters ----------------------------------------------------------------
+ * By name; GCUT_EINVAL "unknown parameter 'x'", GCUT_ERANGE "parameter 'x' = v
+ * is outside [lo, hi]" / "is not an integer".  set_param_str parses a number,
+ * true/false for bool, or a choice name. */
+GCUT_API gcut_status gcut_spec_set_param(gcut_spec *s, const char *name, double value);
+GCUT_API gcut_status gcut_spec_set_param_str(gcut_spec *s, const char *name,
+                                             const char *value);
+GCUT_API gcut_status gcut_spec_get_param(const gcut_spec *s, const char *name,
+                                         double *value);
+/* Re-run the load-time checks with the current parameter values (no inputs). */
+GCUT_API gcut_status gcut_spec_check(gcut_spec *s);
+
+/* ---- inputs --------------------------------------------------------------------
+ * Bind an array to a declared input (the samples are copied).  Checks: the name
+ * exists, channels fit the kind (gray/volume/seeds 1, rgb 3), images have d == 1,
+ * and every bound grid input has the same w x h x d as the others
+ * ("input 'right' is 450x375x1 but 'left' is 384x288x1"). */
+GCUT_API gcut_status gcut_spec_bind(gcut_spec *s, const char *name, const gcut_array *a);
+/* Camera sets (multi-view models): view i of input `name`, image + row-major
+ * 3x4 projection matrix P (may be NULL for rectified sets with offsets). */
+GCUT_API gcut_status gcut_spec_bind_view(gcut_spec *s, const char *name, int view,
+                                         const gcut_array *image, const double P[12]);
+
+/* ---- evaluate and run ----------------------------------------------------------
+ * build: evaluate the data costs (sites x labels, label fastest), the per-edge
+ * weights and the fixed sites.  run: build (if needed) + optimize + outputs.
+ * *energy (may be NULL) gets the energy of the result. */
+GCUT_API gcut_status gcut_spec_build(gcut_spec *s);
+GCUT_API gcut_status gcut_spec_set_progress(gcut_spec *s, gcut_progress_fn fn, void *ud);
+GCUT_API gcut_status gcut_spec_run(gcut_spec *s, double *energy);
+
+/* The built costs (valid until the next build/run/bind/set_param or free):
+ * data[p*L + l]; weights: one block of n_sites doubles per grid offset in the
+ * order of gcut_grid_offsets (weight of edge p -> p + offset; 0 past the border). */
+GCUT_API gcut_status gcut_spec_data_costs(const gcut_spec *s, const float **data,
+                                          size_t *n, int *n_labels);
+GCUT_API gcut_status gcut_spec_weights(const gcut_spec *s, const double **w, size_t *n,
+                                       int *n_offsets);
+/* Label values (label i has value values[i]). */
+GCUT_API gcut_status gcut_spec_label_values(const gcut_spec *s, const double **values,
+                                            int *n_labels);
+
+/* Results of the last run: i in 0..output_count-1 are the declared outputs in
+ * order; i == -1 is the label map (label values).  Or by name (i ignored when
+ * name != NULL; "label" is the label map).  out->data stays valid until the next
+ * run or free. */
+GCUT_API gcut_status gcut_spec_output(const gcut_spec *s, int i, const char *name,
+                                      gcut_array *out);
+GCUT_API gcut_status gcut_spec_stat(const gcut_spec *s, int stat, double *value);
 
 #ifdef __cplusplus
 }
