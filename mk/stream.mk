@@ -17,14 +17,24 @@ STREAM_GEN_STAMP := $(STREAM_GEN)/.stamp
 OPENCV_INC  ?= -I/usr/include/opencv4
 STREAM_CV_LIBS := -lopencv_videoio -lopencv_imgcodecs -lopencv_imgproc -lopencv_core
 
-# Which parts of libgcut exist yet (the spec API and the multi-label optimizer
-# are written by others in parallel; gcut-stream adapts when they land).
-STREAM_HAVE_MRF  := $(if $(shell grep -ls 'gcut_status gcut_mrf_optimize' libgc/src/*.c 2>/dev/null),-DGCS_HAVE_MRF)
-STREAM_HAVE_SPEC := $(if $(shell grep -ls "gcut_status gcut_spec_run" libgc/src/*.c 2>/dev/null),-DGCS_HAVE_SPEC)
-STREAM_DEFS := $(STREAM_HAVE_MRF) $(STREAM_HAVE_SPEC)
+# Which parts of libgcut exist (the spec API and the multi-label optimizer are
+# written in parallel; gcut-stream adapts when they land): decided by link
+# probes against the built library, written to $(BUILD)/obj/stream/have.flags.
+# STREAM_DEFS=... on the command line overrides the probes.
+STREAM_FLAGS_FILE := $(BUILD)/obj/stream/have.flags
+
+$(STREAM_FLAGS_FILE): frontends/stream/probe_spec.c frontends/stream/probe_mrf.c $(LIB_A)
+	@mkdir -p $(@D)
+	@f=""; \
+	if $(CC) -Ilibgc/include frontends/stream/probe_mrf.c $(LIB_A) $(OPT_LIBS) -lm -o $(@D)/probe_mrf 2>/dev/null; \
+	  then f="$$f -DGCS_HAVE_MRF"; fi; \
+	if $(CC) -Ilibgc/include frontends/stream/probe_spec.c $(LIB_A) $(OPT_LIBS) -lm -o $(@D)/probe_spec 2>/dev/null; \
+	  then f="$$f -DGCS_HAVE_SPEC"; fi; \
+	echo "$$f" > $@.tmp; cmp -s $@.tmp $@ || mv $@.tmp $@; rm -f $@.tmp; \
+	echo "gcut-stream: libgcut features:$${f:- none (built-in stand-in compute)}"
 
 STREAM_CXXFLAGS := -std=c++17 $(OPTFLAGS) -Wall -Wextra -Ilibgc/include -I$(STREAM_GEN)/cpp \
-                   -Ifrontends/stream $(OPENCV_INC) $(STREAM_DEFS)
+                   -Ifrontends/stream $(OPENCV_INC)
 STREAM_CFLAGS := -std=c99 $(OPTFLAGS) -Wall -Wextra -Ifrontends/stream
 STREAM_SRC := frontends/stream/stream.cpp frontends/stream/compute.cpp
 STREAM_OBJ := $(STREAM_SRC:frontends/stream/%.cpp=$(BUILD)/obj/stream/%.o) \
@@ -38,9 +48,10 @@ $(STREAM_GEN_STAMP): $(STREAM_TYPES)
 	@touch $@
 
 $(BUILD)/obj/stream/%.o: frontends/stream/%.cpp frontends/stream/compute.hpp \
-                         frontends/stream/msg_decode.h $(STREAM_GEN_STAMP) $(CORE_HDR)
+                         frontends/stream/msg_decode.h $(STREAM_GEN_STAMP) $(CORE_HDR) \
+                         $(STREAM_FLAGS_FILE)
 	@mkdir -p $(@D)
-	$(CXX) $(STREAM_CXXFLAGS) -c $< -o $@
+	$(CXX) $(STREAM_CXXFLAGS) $(or $(STREAM_DEFS),$$(cat $(STREAM_FLAGS_FILE))) -c $< -o $@
 
 $(BUILD)/obj/stream/msg_decode.o: frontends/stream/msg_decode.c frontends/stream/msg_decode.h
 	@mkdir -p $(@D)
@@ -66,8 +77,13 @@ $(BUILD)/tests/stream_decode_fuzz: tests/stream/fuzz_stream_decode.c tests/strea
 
 ALL_TARGETS += $(STREAM_GEN_STAMP) $(BUILD)/bin/gcut-stream
 
-STREAM_TEST_BINS := $(BUILD)/bin/gcut-stream $(BUILD)/tests/stream_c_subscriber
+STREAM_TEST_BINS := $(BUILD)/bin/gcut-stream $(BUILD)/tests/stream_c_subscriber $(BUILD)/tests/stream_direct
 
 .PHONY: test-stream
 test-stream: $(STREAM_TEST_BINS)
 	@BUILD=$(BUILD) PYTHON=$(PYTHON) tests/stream/run_tests.sh
+
+$(BUILD)/tests/stream_direct: tests/stream/direct.cpp $(BUILD)/obj/stream/compute.o $(LIB_A)
+	@mkdir -p $(@D)
+	$(CXX) $(STREAM_CXXFLAGS) -o $@ $< $(BUILD)/obj/stream/compute.o $(LIB_A) $(OPT_LIBS) \
+	    $(STREAM_CV_LIBS) -lm

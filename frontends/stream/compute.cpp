@@ -58,7 +58,11 @@ public:
 #endif
     const std::vector<std::string> &inputs() const override { return inputs_; }
     std::string spec_name() const override { return spec_; }
+#ifdef GCS_HAVE_MRF
     std::string engine() const override { return "builtin-stereo"; }
+#else
+    std::string engine() const override { return "builtin-wta"; }
+#endif
 
     bool set_params(const ParamList &changes, std::string &code, std::string &err) override
     {
@@ -329,11 +333,11 @@ public:
         }
         width_ = images[0].cols;
         double e = 0;
-        bool warmed = false;
+        bool warmed = false, hybrid = false;
         const double *vals = nullptr;
         int nl = 0;
         if (warm && warm_run(e, err, warmed)) {
-            // labels_ holds the result
+            hybrid = true;   // labels_ holds the result
         } else {
             if (!err.empty()) return false;
             if (gcut_spec_run(s_, &e) != GCUT_OK) {
@@ -349,7 +353,7 @@ public:
         const int w = images[0].cols, h = images[0].rows;
         const size_t n = (size_t)w * h;
         out.map.resize(n);
-        if (warmed) {
+        if (hybrid) {
             for (size_t p = 0; p < n; p++) out.map[p] = (float)vals[labels_[p]];
         } else {
             if (gcut_spec_output(s_, -1, nullptr, &lab) != GCUT_OK) {
@@ -365,7 +369,7 @@ public:
             for (size_t p = 0; p < n; p++) {
                 out.map[p] = lab.data[p];
                 int k = 0;
-                while (k < nl - 1 && vals[k] != lab.data[p]) k++;
+                while (k < nl - 1 && (float)vals[k] != lab.data[p]) k++;
                 labels_[p] = k;
             }
         }
@@ -474,7 +478,6 @@ private:
         }
         labels_.resize(n);
         gcut_mrf_get_labels(mrf_, labels_.data(), n);
-        warmed = true;
         return true;
 #else
         (void)e; (void)err; (void)warmed;

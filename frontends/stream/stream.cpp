@@ -87,6 +87,7 @@ struct Options {
     long max_bytes = 64L << 20;         // largest accepted frame message
     double status_period = 1.0;
     bool quiet = false;
+    bool print_engine = false;
 };
 
 void usage(FILE *f)
@@ -153,6 +154,7 @@ bool parse_args(int argc, char **argv, Options &o, std::string &err)
             if (!(v = val("--set")) || !parse_set(v, o.sets, err)) return false;
         } else if (a == "--warm-start") o.warm = true;
         else if (a == "--quiet") o.quiet = true;
+        else if (a == "--print-engine") o.print_engine = true;
         else if (a == "--source") { if (!(v = val("--source"))) return false; o.source = v; }
         else if (a == "--worker") {
             if (!(v = val("--worker"))) return false;
@@ -791,6 +793,12 @@ int main(int argc, char **argv)
     if (!s.compute) {
         std::fprintf(stderr, "gcut-stream: %s\n", err.c_str());
         return 1;
+    }
+    if (s.o.print_engine) {
+        std::printf("%s", s.compute->engine().c_str());
+        for (auto &n : s.compute->inputs()) std::printf(" %s", n.c_str());
+        std::printf("\n");
+        return 0;
     }
     if (!s.o.quiet && s.compute->engine() != "spec")
         std::fprintf(stderr, "gcut-stream: note: libgcut has no spec API yet; %s runs on the "

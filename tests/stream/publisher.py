@@ -26,6 +26,7 @@ def main():
     ap.add_argument("--first-id", type=int, default=0)
     ap.add_argument("--size", default="96x72")
     ap.add_argument("--encoding", default="rgb8")
+    ap.add_argument("--step", type=int, default=7, help="crop shift between frames (px)")
     ap.add_argument("--rate", type=float, default=0.0, help="frames/s, 0 = as fast as possible")
     ap.add_argument("--save", default="")
     ap.add_argument("--wait-status", default="")
@@ -33,7 +34,7 @@ def main():
     a = ap.parse_args()
     w, h = (int(v) for v in a.size.split("x"))
     L, R = C.load_rgb(a.left), C.load_rgb(a.right)
-    pairs = C.crops(L, R, a.frames, w, h) if (w, h) != L.shape[1::-1] else [(L, R)] * a.frames
+    pairs = C.crops(L, R, a.frames, w, h, a.step) if (w, h) != L.shape[1::-1] else [(L, R)] * a.frames
     lc = C.lcm.LCM(a.url)
     if a.wait_status:
         got = []

@@ -26,6 +26,7 @@ def main():
     ap.add_argument("--until-shutdown", action="store_true")
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--no-images", action="store_true")
+    ap.add_argument("--ready", default="", help="file created once subscribed")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     lc = C.lcm.LCM(a.url)
@@ -49,18 +50,24 @@ def main():
         summ["status"].append({"code": s.code, "level": s.level, "text": s.text,
                                "frame_id": s.frame_id, "dropped": s.frames_dropped,
                                "done": s.frames_done, "bad": s.bad_messages,
-                               "queue_depth": s.queue_depth})
+                               "received": s.frames_received, "other": s.frames_other,
+                               "queue_depth": s.queue_depth, "queue_capacity": s.queue_capacity})
         if s.code == "shutdown":
             state["shutdown"] = True
 
     lc.subscribe(a.results, on_result)
     lc.subscribe(a.status, on_status)
+    if a.ready:
+        open(a.ready, "w").close()
     t0 = time.time()
     while time.time() - t0 < a.timeout:
         if len(summ["results"]) >= a.frames and (not a.until_shutdown or state["shutdown"]):
             break
-        if lc.handle_timeout(100) < 0:
-            break
+        try:
+            if lc.handle_timeout(100) < 0:
+                break
+        except (IOError, OSError):
+            break   # end of a file:// log
     with open(os.path.join(a.out, "py_summary.json"), "w") as f:
         json.dump(summ, f, indent=1)
     ok = len(summ["results"]) >= a.frames and (not a.until_shutdown or state["shutdown"])

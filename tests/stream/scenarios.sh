@@ -1,0 +1,208 @@
+#!/usr/bin/env bash
+# scenarios.sh netns|file TMPDIR -- the gcut-stream test cases (run_tests.sh
+# calls it, inside a fresh network namespace for netns).
+#   roundtrip   publisher -> gcut-stream -> C and Python subscribers; maps equal
+#               the oracle's (`gcut run`, or the same compute called directly)
+#   warm        --warm-start: energies within the expansion bound of the cold ones
+#   bad-input   every kind of bad message reported on GCUT_STATUS, no valid frame lost
+#   policy      drop-oldest / keep-latest under overload: every frame accounted for
+#   sources     --source files:GLOB and dir:PATH give the oracle's maps
+#   workers     --worker 0/2 + 1/2 share the frames by frame_id mod 2
+#   shutdown    SIGINT and SIGTERM: exit 0 with a "shutdown" status
+set -u
+MODE=$1
+T=$2
+B=${BUILD:-build}
+PY=${PYTHON:-python3}
+S=$B/bin/gcut-stream
+TS=tests/stream
+U="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
+SPEC=energies/stereo-potts.gce
+[ -f "$SPEC" ] || { SPEC=$T/stand-in.gce; echo "# stand-in: no energies/stereo-potts.gce yet" > "$SPEC"; }
+SETS=(--set disparities=16 --set scale=16)
+ORACLE_SETS=(disparities=16 scale=16)
+ENGINE=$($S "$SPEC" --print-engine | cut -d' ' -f1)
+echo "test-stream: mode=$MODE spec=$(basename "$SPEC") engine=$ENGINE"
+fails=0
+pass() { echo "  PASS $1"; }
+fail() { echo "  FAIL $1" >&2; fails=$((fails + 1)); }
+
+wait_file() { local i=0; while [ ! -e "$1" ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done; }
+start_stream() { # args...: starts gcut-stream in the background, sets SP
+  $S "$SPEC" --lcm "$U" --status-period 0.2 --quiet "${SETS[@]}" "$@" 2>>"$T/stream.err" &
+  SP=$!
+}
+stop_stream() { # SIG: stops it, checks exit 0
+  kill -"$1" "$SP" 2>/dev/null; wait "$SP"; local rc=$?
+  [ $rc = 0 ] || { echo "gcut-stream exited $rc after SIG$1" >&2; return 1; }
+}
+oracle() { $PY $TS/check.py oracle "$SPEC" "$1" "$2" "$ENGINE" "${ORACLE_SETS[@]}"; }
+
+# ---- netns (udpm) ------------------------------------------------------------
+roundtrip_netns() {
+  local d=$T/rt; mkdir -p "$d"
+  start_stream --queue 16
+  $PY $TS/py_subscriber.py --url "$U" --frames 5 --out "$d" --until-shutdown --timeout 60 --ready "$d/ready" &
+  local pyp=$!
+  $B/tests/stream_c_subscriber "$U" 5 "$d" 60 > "$d/c.txt" &
+  local cp=$!
+  wait_file "$d/ready"
+  $PY $TS/publisher.py --url "$U" --frames 5 --save "$d/in" --wait-status GCUT_STATUS --rate 20 || return 1
+  wait $cp || return 1
+  stop_stream TERM || return 1
+  wait $pyp || return 1
+  oracle "$d/in" "$d/ref" || return 1
+  $PY $TS/check.py same "$d/ref" "$d" py_ 5 && $PY $TS/check.py same "$d/ref" "$d" c_ 5
+}
+
+warm_netns() {
+  local d=$T/warm; mkdir -p "$d"
+  start_stream --queue 16 --warm-start
+  $PY $TS/py_subscriber.py --url "$U" --frames 6 --out "$d" --timeout 60 --ready "$d/ready" &
+  local pyp=$!
+  wait_file "$d/ready"
+  $PY $TS/publisher.py --url "$U" --frames 6 --step 2 --save "$d/in" --wait-status GCUT_STATUS --rate 10 || return 1
+  wait $pyp || return 1
+  stop_stream INT || return 1
+  oracle "$d/in" "$d/ref" || return 1
+  $PY $TS/check.py warm "$d/ref" "$d" 6
+}
+
+badinput_netns() {
+  local d=$T/bad; mkdir -p "$d"
+  start_stream --queue 64
+  local n expect
+  n=$($PY $TS/bad_sender.py --url "$U" --save "$d/in" --count-only | sed -n 's/^valid=//p')
+  expect=$($PY $TS/bad_sender.py --url "$U" --save "$d/in" --count-only | sed -n 's/^expect=//p')
+  $PY $TS/py_subscriber.py --url "$U" --frames "$n" --out "$d" --timeout 60 --ready "$d/ready" &
+  local pyp=$!
+  wait_file "$d/ready"
+  $PY $TS/bad_sender.py --url "$U" --save "$d/in" > "$d/sent.txt" || return 1
+  wait $pyp || return 1
+  sleep 0.5   # one more heartbeat with the final counters
+  $PY $TS/py_subscriber.py --url "$U" --frames 0 --out "$d/final" --until-shutdown --timeout 20 --ready "$d/ready2" &
+  pyp=$!
+  wait_file "$d/ready2"
+  stop_stream TERM || return 1
+  wait $pyp
+  # merge: results from the first subscriber, status from both
+  $PY - "$d" <<'PYEOF' || return 1
+import json, sys
+d = sys.argv[1]
+a = json.load(open(d + "/py_summary.json")); b = json.load(open(d + "/final/py_summary.json"))
+a["status"] += b["status"]; json.dump(a, open(d + "/py_summary.json", "w"))
+PYEOF
+  oracle "$d/in" "$d/ref" || return 1
+  $PY $TS/check.py bad "$d" "$expect" "$n" && $PY $TS/check.py same "$d/ref" "$d" py_ "$n"
+}
+
+policy_netns() { # POLICY
+  local d=$T/policy-$1; mkdir -p "$d"
+  start_stream --policy "$1" --queue 2
+  $PY $TS/py_subscriber.py --url "$U" --frames 0 --out "$d" --until-shutdown --timeout 60 --no-images --ready "$d/ready" &
+  local pyp=$!
+  wait_file "$d/ready"
+  $PY $TS/publisher.py --url "$U" --frames 30 --size 384x288 --wait-status GCUT_STATUS || return 1
+  sleep 1.5
+  stop_stream TERM || return 1
+  wait $pyp || return 1
+  $PY $TS/check.py accounting "$d" 30
+}
+
+sources_netns() {
+  local d=$T/src; mkdir -p "$d/dir/left" "$d/dir/right"
+  [ -d "$T/rt/in" ] || return 1
+  for f in "$T"/rt/in/left_*.png; do cp "$f" "$d/dir/left/"; done
+  for f in "$T"/rt/in/right_*.png; do cp "$f" "$d/dir/right/"; done
+  local kind
+  for kind in "files:$T/rt/in/{camera}_*.png" "dir:$d/dir"; do
+    local o=$d/out-${kind%%:*}; mkdir -p "$o"
+    $PY $TS/py_subscriber.py --url "$U" --frames 5 --out "$o" --until-shutdown --timeout 60 --ready "$o/ready" &
+    local pyp=$!
+    wait_file "$o/ready"
+    $S "$SPEC" --lcm "$U" --quiet "${SETS[@]}" --source "$kind" 2>>"$T/stream.err" || return 1
+    wait $pyp || return 1
+    $PY $TS/check.py same "$T/rt/ref" "$o" py_ 5 || return 1
+  done
+}
+
+workers_netns() {
+  local d=$T/workers; mkdir -p "$d"
+  start_stream --worker 0/2 --queue 16; local w0=$SP
+  start_stream --worker 1/2 --queue 16; local w1=$SP
+  $PY $TS/py_subscriber.py --url "$U" --frames 6 --out "$d" --timeout 60 --ready "$d/ready" &
+  local pyp=$!
+  wait_file "$d/ready"
+  $PY $TS/publisher.py --url "$U" --frames 6 --save "$d/in" --wait-status GCUT_STATUS --rate 20 || return 1
+  wait $pyp || return 1
+  SP=$w0; stop_stream TERM || return 1
+  SP=$w1; stop_stream TERM || return 1
+  $PY - "$d" <<'PYEOF'
+import json, sys
+r = json.load(open(sys.argv[1] + "/py_summary.json"))["results"]
+ids = sorted(x["frame_id"] for x in r)
+ok = ids == list(range(6)) and all(x["worker"] == x["frame_id"] % 2 and x["n_workers"] == 2
+                                   for x in r) if r and "n_workers" in r[0] else ids == list(range(6)) and all(x["worker"] == x["frame_id"] % 2 for x in r)
+print("workers: frames %s computed by workers %s" % (ids, [x["worker"] for x in sorted(r, key=lambda x: x["frame_id"])]))
+sys.exit(0 if ok else 1)
+PYEOF
+}
+
+# ---- file:// provider ---------------------------------------------------------
+file_stream() { # IN OUT args...
+  local in=$1 out=$2; shift 2
+  $S "$SPEC" --lcm "file://$in?mode=r&speed=0" --lcm-out "file://$out?mode=w" --quiet "${SETS[@]}" "$@" 2>>"$T/stream.err"
+}
+roundtrip_file() {
+  local d=$T/rt; mkdir -p "$d"
+  $PY $TS/publisher.py --url "file://$d/in.log?mode=w" --frames 5 --save "$d/in" || return 1
+  file_stream "$d/in.log" "$d/out.log" || return 1
+  $PY $TS/py_subscriber.py --url "file://$d/out.log?mode=r&speed=0" --frames 5 --out "$d" --until-shutdown --timeout 30 || return 1
+  $B/tests/stream_c_subscriber "file://$d/out.log?mode=r&speed=0" 5 "$d" 30 > "$d/c.txt" || return 1
+  oracle "$d/in" "$d/ref" || return 1
+  $PY $TS/check.py same "$d/ref" "$d" py_ 5 && $PY $TS/check.py same "$d/ref" "$d" c_ 5
+}
+warm_file() {
+  local d=$T/warm; mkdir -p "$d"
+  $PY $TS/publisher.py --url "file://$d/in.log?mode=w" --frames 6 --step 2 --save "$d/in" || return 1
+  file_stream "$d/in.log" "$d/out.log" --warm-start || return 1
+  $PY $TS/py_subscriber.py --url "file://$d/out.log?mode=r&speed=0" --frames 6 --out "$d" --timeout 30 || return 1
+  oracle "$d/in" "$d/ref" || return 1
+  $PY $TS/check.py warm "$d/ref" "$d" 6
+}
+badinput_file() {
+  local d=$T/bad; mkdir -p "$d"
+  local n expect
+  n=$($PY $TS/bad_sender.py --url "file://$d/in.log?mode=w" --save "$d/in" --gap 0 --wait-status "" | tee "$d/sent.txt" | sed -n 's/^valid=//p')
+  expect=$(sed -n 's/^expect=//p' "$d/sent.txt")
+  file_stream "$d/in.log" "$d/out.log" || return 1
+  $PY $TS/py_subscriber.py --url "file://$d/out.log?mode=r&speed=0" --frames "$n" --out "$d" --until-shutdown --timeout 30 || return 1
+  oracle "$d/in" "$d/ref" || return 1
+  $PY $TS/check.py bad "$d" "$expect" "$n" && $PY $TS/check.py same "$d/ref" "$d" py_ "$n"
+}
+
+run() { # NAME FUNC [ARGS]
+  local name=$1; shift
+  if "$@"; then pass "$name"; else fail "$name"; fi
+}
+if [ "$MODE" = netns ]; then
+  run "roundtrip (C + Python subscribers, udpm in a private netns)" roundtrip_netns
+  if [ "$ENGINE" = builtin-wta ]; then echo "  SKIP warm start (libgcut has no optimizer yet: winner-take-all stand-in)"
+  else run "warm start within the expansion bound" warm_netns; fi
+  run "bad input reported, no valid frame lost" badinput_netns
+  run "policy drop-oldest: frames accounted for" policy_netns drop-oldest
+  run "policy keep-latest: frames accounted for" policy_netns keep-latest
+  run "sources files:GLOB and dir:PATH" sources_netns
+  run "two workers share frames by id mod 2" workers_netns
+else
+  run "roundtrip (C + Python subscribers, file:// provider)" roundtrip_file
+  if [ "$ENGINE" = builtin-wta ]; then echo "  SKIP warm start (libgcut has no optimizer yet: winner-take-all stand-in)"
+  else run "warm start within the expansion bound (file://)" warm_file; fi
+  run "bad input reported, no valid frame lost (file://)" badinput_file
+fi
+if [ $fails -gt 0 ]; then
+  echo "test-stream: $fails failed; gcut-stream stderr:" >&2
+  tail -20 "$T/stream.err" >&2
+  exit 1
+fi
+echo "test-stream: all passed"
