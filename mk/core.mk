@@ -30,3 +30,8 @@ test-core-sanitize: $(BUILD)/tests/test_maxflow_san $(BUILD)/tests/test_maxflow
 ALL_TARGETS += $(BUILD)/tests/test_maxflow
 TEST_TARGETS += test-core
 SANITIZE_TARGETS += test-core-sanitize
+
+# Timing driver for tests/core/bench_vs_pymaxflow.py (not part of make test).
+$(BUILD)/tests/bench_core: tests/core/bench_core.c $(LIB_A) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_CFLAGS) -o $@ $< $(LIB_A) $(OPT_LIBS) -lm

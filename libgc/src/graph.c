@@ -297,29 +297,33 @@ gcut_status gcut_graph_mark_node(gcut_graph *g, gcut_index i)
 
 /* ---- CSR form ------------------------------------------------------------------------ */
 
+/* EDGE -> CSR form.  Out of place (one sequential pass over the old arcs,
+ * writes into one stream per node row): the old array is freed afterwards, so
+ * the first solve briefly holds both (see gcut_graph_estimate_bytes). */
 gcut_status gcut__graph_finalize(gcut_graph *g)
 {
-    gcut_index n = g->n_nodes, m = 2 * g->n_edges, i, a, e, b;
-    gcut_index *pos = NULL;
+    gcut_index n = g->n_nodes, m = 2 * g->n_edges, i, e, t, p, q;
     gcut__node *nodes = g->nodes;
-    gcut__arc *arcs = g->arcs, tmp;
+    gcut__arc *old = g->arcs, *arcs = NULL;
     gcut_status st;
     size_t bytes;
-    gcut_index t;
 
     if (g->csr) return GCUT_OK;
     st = grow_array(g, (void **)&g->edge_pos, &g->edge_pos_cap, g->n_edges > 0 ? g->n_edges : 1,
                     GCUT_INDEX_MAX, sizeof(gcut_index), "maxflow");
     if (st != GCUT_OK) return st;
     if (m > 0) {
-        if (gcut__mul_size((size_t)m, sizeof(gcut_index), &bytes) != 0)
+        if (gcut__mul_size((size_t)m, sizeof(gcut__arc), &bytes) != 0)
             return gcut__fail(g->errmsg, GCUT_EOVERFLOW, "maxflow: arc count overflows size_t");
-        st = gcut__graph_realloc(g, (void **)&pos, 0, bytes, "maxflow");
+        st = gcut__graph_realloc(g, (void **)&arcs, 0, bytes, "maxflow");
         if (st != GCUT_OK) return st;
     }
     /* counting sort of the arcs by tail; tail(a) = head(a ^ 1) in EDGE form */
     for (i = 0; i <= n; i++) nodes[i].first = 0;
-    for (a = 0; a < m; a++) nodes[arcs[a ^ 1].head].first++;
+    for (e = 0; e < m; e += 2) {
+        nodes[old[e].head].first++;
+        nodes[old[e + 1].head].first++;
+    }
     t = 0;
     for (i = 0; i < n; i++) {
         gcut_index c = nodes[i].first;
@@ -327,56 +331,57 @@ gcut_status gcut__graph_finalize(gcut_graph *g)
         t += c;
     }
     nodes[n].first = m;
-    for (a = 0; a < m; a++) pos[a] = nodes[arcs[a ^ 1].head].first++;
+    for (e = 0; e < g->n_edges; e++) {
+        const gcut__arc *fa = &old[2 * e], *ra = &old[2 * e + 1];
+        p = nodes[ra->head].first++; /* forward arc leaves ra->head */
+        q = nodes[fa->head].first++;
+        arcs[p].head = fa->head; arcs[p].aux = q; arcs[p].r_cap = fa->r_cap;
+        arcs[q].head = ra->head; arcs[q].aux = p; arcs[q].r_cap = ra->r_cap;
+        g->edge_pos[e] = p;
+    }
     for (i = n - 1; i >= 1; i--) nodes[i].first = nodes[i - 1].first;
     if (n > 0) nodes[0].first = 0;
-    for (e = 0; e < g->n_edges; e++) g->edge_pos[e] = pos[2 * e];
-    for (a = 0; a < m; a++) arcs[a].aux = pos[a ^ 1];
-    for (i = 0; i < n; i++)
-        if (nodes[i].parent >= 0) nodes[i].parent = pos[nodes[i].parent];
-    /* apply the permutation in place: arc a goes to pos[a] */
-    for (a = 0; a < m; a++) {
-        while (pos[a] != a) {
-            b = pos[a];
-            tmp = arcs[a]; arcs[a] = arcs[b]; arcs[b] = tmp;
-            pos[a] = pos[b]; pos[b] = b;
+    for (i = 0; i < n; i++) {
+        gcut_index pa = nodes[i].parent;
+        if (pa >= 0) {
+            p = g->edge_pos[pa >> 1];
+            nodes[i].parent = (pa & 1) ? arcs[p].aux : p;
         }
     }
-    gcut__free(&g->mem, pos, bytes);
+    gcut__free(&g->mem, old, (size_t)g->arc_cap * sizeof(gcut__arc));
+    g->arcs = arcs;
+    g->arc_cap = m;
     g->csr = 1;
     return GCUT_OK;
 }
 
-/* CSR -> EDGE form (before adding edges to a solved graph). */
-static gcut_status unfinalize(gcut_graph *g, const char *what)
+/* CSR -> EDGE form (before adding edges to a solved graph), into a new array
+ * of new_cap >= 2 * n_edges arcs. */
+static gcut_status unfinalize(gcut_graph *g, gcut_index new_cap, const char *what)
 {
-    gcut_index n = g->n_nodes, m = 2 * g->n_edges, i, a, e, b;
-    gcut_index *inv = NULL;
-    gcut__arc *arcs = g->arcs, tmp;
-    size_t bytes = 0;
+    gcut_index n = g->n_nodes, i, e, p;
+    gcut__arc *old = g->arcs, *arcs = NULL;
+    size_t bytes;
     gcut_status st;
-    if (!g->csr) return GCUT_OK;
-    if (m > 0) {
-        if (gcut__mul_size((size_t)m, sizeof(gcut_index), &bytes) != 0)
-            return gcut__fail(g->errmsg, GCUT_EOVERFLOW, "%s: arc count overflows size_t", what);
-        st = gcut__graph_realloc(g, (void **)&inv, 0, bytes, what);
-        if (st != GCUT_OK) return st;
-        for (e = 0; e < g->n_edges; e++) {
-            gcut_index p = g->edge_pos[e];
-            inv[p] = 2 * e;
-            inv[arcs[p].aux] = 2 * e + 1;
-        }
-        for (i = 0; i < n; i++)
-            if (g->nodes[i].parent >= 0) g->nodes[i].parent = inv[g->nodes[i].parent];
-        for (a = 0; a < m; a++) {
-            while (inv[a] != a) {
-                b = inv[a];
-                tmp = arcs[a]; arcs[a] = arcs[b]; arcs[b] = tmp;
-                inv[a] = inv[b]; inv[b] = b;
-            }
-        }
-        gcut__free(&g->mem, inv, bytes);
+    if (gcut__mul_size((size_t)new_cap, sizeof(gcut__arc), &bytes) != 0)
+        return gcut__fail(g->errmsg, GCUT_EOVERFLOW, "%s: arc count overflows size_t", what);
+    st = gcut__graph_realloc(g, (void **)&arcs, 0, bytes, what);
+    if (st != GCUT_OK) return st;
+    for (e = 0; e < g->n_edges; e++) {
+        gcut_index fa = g->edge_pos[e], ra = old[fa].aux;
+        arcs[2 * e] = old[fa];
+        arcs[2 * e + 1] = old[ra];
+        arcs[2 * e].aux = arcs[2 * e + 1].aux = 0;
+        old[fa].aux = 2 * e; /* old[] now maps position -> edge-form index */
+        old[ra].aux = 2 * e + 1;
     }
+    for (i = 0; i < n; i++) {
+        p = g->nodes[i].parent;
+        if (p >= 0) g->nodes[i].parent = old[p].aux;
+    }
+    gcut__free(&g->mem, old, (size_t)g->arc_cap * sizeof(gcut__arc));
+    g->arcs = arcs;
+    g->arc_cap = new_cap;
     g->csr = 0;
     return GCUT_OK;
 }
@@ -472,17 +477,18 @@ static gcut_status reserve_edges(gcut_graph *g, size_t k, const char *what)
                           "%s: %.17g arcs exceed the index range (%d-bit ids)", what, narcs,
                           (int)(sizeof(gcut_index) * 8));
     need = (gcut_index)narcs;
-    st = grow_array(g, (void **)&g->arcs, &g->arc_cap, need, GCUT_INDEX_MAX - 1,
-                    sizeof(gcut__arc), what);
-    if (st != GCUT_OK) return st;
     st = grow_array(g, (void **)&g->ecap, &g->ecap_cap, need / 2, GCUT_INDEX_MAX,
                     sizeof(double), what);
     if (st != GCUT_OK) return st;
     if (g->csr) {
-        st = unfinalize(g, what);
-        if (st != GCUT_OK) return st;
+        gcut_index nc = g->arc_cap + g->arc_cap / 2;
+        if (nc < need || nc > GCUT_INDEX_MAX - 1) nc = need;
+        st = unfinalize(g, nc, what);
+        if (st != GCUT_OK && nc > need) st = unfinalize(g, need, what);
+        return st;
     }
-    return GCUT_OK;
+    return grow_array(g, (void **)&g->arcs, &g->arc_cap, need, GCUT_INDEX_MAX - 1,
+                      sizeof(gcut__arc), what);
 }
 
 static void put_edge(gcut_graph *g, gcut_index i, gcut_index j, double cap, double rev)
@@ -802,9 +808,9 @@ size_t gcut_graph_memory_used(const gcut_graph *g)
  *   + 2 * edges * sizeof(arc)           arcs
  *   + edges * sizeof(double)            caller capacity per edge
  *   + edges * sizeof(gcut_index)        edge -> arc map (CSR)
- *   + 2 * edges * sizeof(gcut_index)    temporary permutation of the first solve
- * With 32-bit ids: 36 bytes per node and 52 per edge (+8 per edge while the
- * first solve sorts the arcs); with GCUT_INDEX64: 56 and 64 (+16). */
+ *   + 2 * edges * sizeof(arc)           the first solve sorts the arcs into a new array
+ * With 32-bit ids: 36 bytes per node and 44 per edge in steady state, 76 per
+ * edge at the peak of the first solve; with GCUT_INDEX64: 56, 64 and 112. */
 gcut_status gcut_graph_estimate_bytes(double nodes, double edges, double *bytes)
 {
     if (bytes == NULL) return GCUT_EINVAL;
@@ -812,7 +818,7 @@ gcut_status gcut_graph_estimate_bytes(double nodes, double edges, double *bytes)
     *bytes = (double)sizeof(gcut_graph) + (nodes + 1) * (double)sizeof(gcut__node) +
              nodes * (double)sizeof(gcut_index) + 2 * edges * (double)sizeof(gcut__arc) +
              edges * (double)sizeof(double) + edges * (double)sizeof(gcut_index) +
-             2 * edges * (double)sizeof(gcut_index);
+             2 * edges * (double)sizeof(gcut__arc);
     return GCUT_OK;
 }
 
