@@ -126,9 +126,15 @@ _DECLS = {
     "gcut_energy_add_term1": (st, [P, c_index, d, d]),
     "gcut_energy_add_term2": (st, [P, c_index, c_index, P]),
     "gcut_energy_add_term3": (st, [P, c_index, c_index, c_index, P]),
-    "gcut_energy_add_terms1": (st, [P, sz, P, P, P]),       # optional (not in the header yet)
+    "gcut_energy_set_option": (st, [P, I, d]),
+    "gcut_energy_get_option": (st, [P, I, dp]),
+    "gcut_energy_reset": (None, [P]),
+    "gcut_energy_add_terms1": (st, [P, sz, P, P]),
     "gcut_energy_add_terms2": (st, [P, sz, P, P, P]),
-    "gcut_energy_add_terms3": (st, [P, sz, P, P, P, P]),    # optional (not in the header yet)
+    "gcut_energy_add_terms3": (st, [P, sz, P, P, P, P]),
+    "gcut_energy_add_hard1": (st, [P, c_index, I]),
+    "gcut_energy_add_hard2": (st, [P, c_index, c_index, I, I]),
+    "gcut_energy_check_excess": (st, [P, dp, xp, xp]),
     "gcut_energy_check": (st, [P]),
     "gcut_energy_minimize": (st, [P, I, dp]),
     "gcut_energy_value": (I, [P, c_index]),
@@ -153,6 +159,7 @@ _DECLS = {
     "gcut_mrf_optimize": (st, [P, I, dp]),
     "gcut_mrf_energy": (st, [P, dp]),
     "gcut_mrf_stat": (st, [P, I, dp]),
+    "gcut_roy_solve": (st, [P, I, P, sz, d, P, sz, P, sz, dp, P, sz]),
 }
 
 for _name, (_res, _args) in _DECLS.items():

@@ -25,7 +25,7 @@ import numpy as np
 
 from . import _ffi
 from ._ffi import fn, ptr, as_index
-from .errors import RangeError, InvalidArgument
+from .errors import RangeError
 
 __all__ = ["Energy"]
 
@@ -113,22 +113,18 @@ class Energy(object):
 
     # ---- bulk terms (numpy) ------------------------------------------------------------
     def add_terms1(self, x, e0, e1):
-        """Vectorised add_term1: x, e0, e1 arrays (e0/e1 broadcast against x)."""
+        """Vectorised add_term1: x, e0, e1 arrays (e0/e1 broadcast against x).
+        All terms are checked before any is added."""
         xs = np.asarray(x)
-        e0 = np.ascontiguousarray(np.broadcast_to(np.asarray(e0, np.float64), xs.shape)).ravel()
-        e1 = np.ascontiguousarray(np.broadcast_to(np.asarray(e1, np.float64), xs.shape)).ravel()
+        t = np.empty(xs.shape + (2,))
+        t[..., 0] = np.asarray(e0, np.float64)
+        t[..., 1] = np.asarray(e1, np.float64)
         xs = as_index(xs, "add_terms1: x")
         n = xs.size
         if n == 0:
             return
-        if _ffi.has("gcut_energy_add_terms1"):
-            self._check(fn("gcut_energy_add_terms1")(self._handle(), n, ptr(xs), ptr(e0), ptr(e1)),
-                        "add_terms1(n=%d)" % n)
-            return
-        self._validate(xs, (e0, e1), "add_terms1")
-        f, h = fn("gcut_energy_add_term1"), self._handle()
-        for k in range(n):
-            self._check(f(h, int(xs[k]), float(e0[k]), float(e1[k])), "add_terms1[%d]" % k)
+        self._check(fn("gcut_energy_add_terms1")(self._handle(), n, ptr(xs), ptr(t)),
+                    "add_terms1(n=%d)" % n)
 
     def add_terms2(self, x, y, table):
         """Vectorised add_term2: x, y arrays of n ids, table of shape (n, 4)
@@ -154,36 +150,41 @@ class Energy(object):
         zs = as_index(zs, "add_terms3: z")
         if n == 0:
             return
-        if _ffi.has("gcut_energy_add_terms3"):
-            self._check(fn("gcut_energy_add_terms3")(self._handle(), n, ptr(xs), ptr(ys), ptr(zs),
-                                                     ptr(t)), "add_terms3(n=%d)" % n)
-            return
-        self._validate(xs, (t,), "add_terms3", ys, zs)
-        f, h = fn("gcut_energy_add_term3"), self._handle()
-        for k in range(n):
-            row = (ctypes.c_double * 8)(*t[k])
-            self._check(f(h, int(xs[k]), int(ys[k]), int(zs[k]), row), "add_terms3[%d]" % k)
+        self._check(fn("gcut_energy_add_terms3")(self._handle(), n, ptr(xs), ptr(ys), ptr(zs),
+                                                 ptr(t)), "add_terms3(n=%d)" % n)
 
-    def _validate(self, xs, tables, what, *more):
-        """All-or-nothing pre-check used when the library lacks a bulk call."""
-        nv = self.var_count
-        for ids in (xs,) + more:
-            if ids.size and (ids.min() < 0 or ids.max() >= nv):
-                bad = int(ids.min()) if ids.min() < 0 else int(ids.max())
-                raise RangeError("%s: variable %d not in [0,%d)" % (what, bad, nv))
-        if more:
-            same = (xs == more[0]) | (xs == more[1]) | (more[0] == more[1])
-            if same.any():
-                k = int(np.flatnonzero(same)[0])
-                raise InvalidArgument("%s[%d]: variables must be distinct" % (what, k))
-        for t in tables:
-            if not np.all(np.isfinite(t)):
-                raise InvalidArgument("%s: a value is NaN or infinite" % what)
+    def add_hard1(self, x, a):
+        """Forbid x == a (a in {0, 1})."""
+        self._check(fn("gcut_energy_add_hard1")(self._handle(), int(x), int(a)),
+                    "add_hard1(%d)" % int(x))
+
+    def add_hard2(self, x, y, a, b):
+        """Forbid (x == a and y == b), a != b."""
+        self._check(fn("gcut_energy_add_hard2")(self._handle(), int(x), int(y), int(a), int(b)),
+                    "add_hard2(%d, %d)" % (int(x), int(y)))
+
+    def set_tolerance(self, tol):
+        """Relative regularity tolerance (default 1e-9; 0 = exact)."""
+        self._check(fn("gcut_energy_set_option")(self._handle(), 1, float(tol)), "set_tolerance")
+
+    def reset(self):
+        """Remove all variables and terms (keeps memory)."""
+        fn("gcut_energy_reset")(self._handle())
+        self._minimized = False
 
     # ---- solving -----------------------------------------------------------------------
     def check(self):
         """Raise NotRegularError if the sum of the terms is not regular."""
         self._check(fn("gcut_energy_check")(self._handle()), "check")
+
+    def check_excess(self):
+        """(excess, x, y): the worst pair's E00+E11-E01-E10 (<= 0 when regular)."""
+        v, a, b = ctypes.c_double(), _ffi.c_index(-1), _ffi.c_index(-1)
+        st = fn("gcut_energy_check_excess")(self._handle(), ctypes.byref(v), ctypes.byref(a),
+                                            ctypes.byref(b))
+        if st not in (0, 4):
+            self._check(st, "check_excess")
+        return v.value, int(a.value), int(b.value)
 
     def is_regular(self):
         from .errors import NotRegularError

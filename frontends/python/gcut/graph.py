@@ -281,7 +281,14 @@ class Graph(object):
         self._check_caps(cs, "add_tedges: source")
         self._check_caps(ct, "add_tedges: sink")
         n = self._n
-        if ids.size * 4 < n:
+        k = ids.size
+        if k == 0:
+            return
+        lo = int(ids[0])
+        if int(ids[-1]) == lo + k - 1 and (k < 3 or bool((np.diff(ids) == 1).all())):
+            self._ts[lo:lo + k] += cs          # a run of consecutive ids (grids): no scatter
+            self._tt[lo:lo + k] += ct
+        elif k * 4 < n:
             np.add.at(self._ts, ids, cs)
             np.add.at(self._tt, ids, ct)
         else:

@@ -1,0 +1,161 @@
+"""gcut.compat.gco against gco-wrapper itself, on the same arrays: same
+argument handling (dtypes, errors, return shape/dtype) and energies."""
+import numpy as np
+import pytest
+
+from gcut.compat import gco as gg
+
+gco = pytest.importorskip("gco")
+
+
+def problem(seed, float_costs=False):
+    rng = np.random.default_rng(seed)
+    h, w, L = (int(v) for v in (rng.integers(2, 9), rng.integers(2, 9), rng.integers(2, 6)))
+    U = rng.integers(0, 20, (h, w, L)).astype(np.int32)
+    a, b = np.meshgrid(np.arange(L), np.arange(L))
+    kind = seed % 3
+    if kind == 0:
+        P = (1 - np.eye(L, dtype=np.int32)) * int(rng.integers(1, 8))
+    elif kind == 1:
+        P = np.minimum(np.abs(a - b), 2).astype(np.int32) * int(rng.integers(1, 5))
+    else:
+        P = np.abs(a - b).astype(np.int32)
+    cv = rng.integers(0, 5, (h - 1, w)).astype(np.int32)
+    ch = rng.integers(0, 5, (h, w - 1)).astype(np.int32)
+    dr = dl = None
+    if seed % 2:
+        dr = rng.integers(0, 3, (h - 1, w - 1)).astype(np.int32)
+        dl = rng.integers(0, 3, (h - 1, w - 1)).astype(np.int32)
+    if float_costs:
+        U = U / 7.0
+        cv = cv * 0.37
+        ch = ch * 0.37
+    return U, P, cv, ch, dr, dl
+
+
+def test_return_shape_dtype_and_semantics_of_weights():
+    # a 1x3 row: a strong horizontal edge between sites 1 and 2 only
+    U = np.array([[[0, 9], [5, 5], [9, 0]]], dtype=np.int32)        # (1, 3, 2)
+    P = (1 - np.eye(2)).astype(np.int32)
+    cv = np.zeros((0, 3), np.int32)
+    ch = np.array([[0, 100]], np.int32)
+    for mod in (gco, gg):
+        lab = mod.cut_grid_graph(U, P, cv, ch)
+        assert lab.dtype == np.intc and lab.shape == (3,)
+        assert list(lab) == [0, 1, 1]
+    # a column: cost_v couples (i, j) with (i+1, j)
+    U = np.array([[[0, 9]], [[5, 5]], [[9, 0]]], dtype=np.int32)    # (3, 1, 2)
+    cv = np.array([[100], [0]], np.int32)
+    ch = np.zeros((3, 0), np.int32)
+    for mod in (gco, gg):
+        assert list(mod.cut_grid_graph(U, P, cv, ch)) == [0, 0, 1]
+
+
+@pytest.mark.parametrize("mod", ["gco", "gcut"])
+def test_same_errors_as_gco(mod):
+    m = gco if mod == "gco" else gg
+    U, P, cv, ch, _, _ = problem(3)
+    with pytest.raises(Exception) as ei:
+        m.cut_grid_graph(U.astype(np.uint8), P, cv, ch)              # unsupported dtype
+    assert type(ei.value).__name__ == "DataTypeNotSupportedError"
+    with pytest.raises(Exception) as ei:
+        bad = P.copy()
+        bad[0, 1] += 1
+        m.cut_grid_graph(U, bad, cv, ch)                             # not symmetric
+    assert type(ei.value).__name__ == "DataTypeNotSupportedError"
+    with pytest.raises(Exception) as ei:
+        m.cut_grid_graph(U, P[:-1, :-1], cv, ch)                     # wrong label count
+    assert type(ei.value).__name__ == "ShapeMismatchError"
+    with pytest.raises(AssertionError):
+        m.cut_grid_graph(U, P, cv[:, :-1], ch)                       # wrong weight count
+    edges = np.array([[0, 1], [1, 5]])
+    with pytest.raises(Exception) as ei:
+        m.cut_general_graph(edges, np.ones(2), np.zeros((4, 2)), 1 - np.eye(2))
+    assert type(ei.value).__name__ == "IndexOutOfBoundError"
+
+
+def test_non_metric_raises_instead_of_aborting():
+    import gcut
+    U, _, cv, ch, _, _ = problem(4)
+    L = U.shape[2]
+    a, b = np.meshgrid(np.arange(L), np.arange(L))
+    P = ((a - b) ** 2).astype(np.int32)      # squared: not a metric for L >= 3
+    if L >= 3:
+        with pytest.raises(gcut.NotRegularError):
+            gg.cut_grid_graph(U, P, cv, ch)
+        gg.cut_grid_graph(U, P, cv, ch, algorithm="swap")   # semimetric: fine
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_two_labels_equal_gco(seed):
+    """L = 2 with Potts: expansion is exact, so both reach the global minimum."""
+    rng = np.random.default_rng(1000 + seed)
+    h, w = (int(v) for v in rng.integers(2, 10, 2))
+    U = rng.integers(0, 30, (h, w, 2)).astype(np.int32)
+    P = (1 - np.eye(2, dtype=np.int32)) * int(rng.integers(1, 10))
+    cv = rng.integers(0, 6, (h - 1, w)).astype(np.int32)
+    ch = rng.integers(0, 6, (h, w - 1)).astype(np.int32)
+    e_gco = gg.grid_energy(U, P, cv, ch, gco.cut_grid_graph(U, P, cv, ch))
+    e_us = gg.grid_energy(U, P, cv, ch, gg.cut_grid_graph(U, P, cv, ch))
+    assert e_us == e_gco
+
+
+@pytest.mark.parametrize("alg", ["expansion", "swap"])
+@pytest.mark.parametrize("float_costs", [False, True])
+def test_random_grids_energy_vs_gco(alg, float_costs):
+    """Same integer energy (after gco's conversions) on 120 random grids: in
+    total no more than 1% above gco's, each within 1.5x (both are local
+    minima of the same moves; ties are broken differently)."""
+    tot_gco = tot_us = 0
+    for seed in range(120):
+        U, P, cv, ch, dr, dl = problem(seed, float_costs)
+        l1 = gco.cut_grid_graph(U, P, cv, ch, dr, dl, algorithm=alg)
+        l2 = gg.cut_grid_graph(U, P, cv, ch, dr, dl, algorithm=alg)
+        assert l2.dtype == l1.dtype and l2.shape == l1.shape
+        e1 = gg.grid_energy(U, P, cv, ch, l1, dr, dl)
+        e2 = gg.grid_energy(U, P, cv, ch, l2, dr, dl)
+        assert e2 <= 1.5 * e1 + 1e-9, seed
+        tot_gco += e1
+        tot_us += e2
+    assert tot_us <= 1.01 * tot_gco, (tot_us, tot_gco)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_general_graph_vs_gco(seed):
+    rng = np.random.default_rng(500 + seed)
+    n, L = int(rng.integers(3, 30)), int(rng.integers(2, 5))
+    m = int(rng.integers(n, 3 * n))
+    e = rng.integers(0, n, (m, 2))
+    e.sort(axis=1)
+    e = e[e[:, 0] < e[:, 1]]
+    U = rng.random((n, L)) * 10                      # float: gco's scaling path
+    Wt = rng.random(len(e)) * 3
+    P = (1 - np.eye(L)) * 2.0
+    l1 = gco.cut_general_graph(e, Wt, U, P)
+    l2 = gg.cut_general_graph(e, Wt, U, P)
+    assert l1.dtype == l2.dtype and l1.shape == l2.shape == (n,)
+    e1 = gg.general_energy(e, Wt, U, P, l1)
+    e2 = gg.general_energy(e, Wt, U, P, l2)
+    assert e2 <= 1.5 * e1 + 1e-9
+    if L == 2:
+        assert e2 == e1
+
+
+def test_general_graph_integer_inputs_are_solved():
+    """gco-wrapper's integer path truncates every cost to 0 (documented
+    difference): gcut solves the energy as given."""
+    e = np.array([(i, i + 1) for i in range(4)] + [(i, i + 5) for i in range(5)]
+                 + [(i, i + 1) for i in range(5, 9)])
+    U = np.zeros((10, 2), dtype=np.int64)
+    U[5:, 0] = 10
+    U[:5, 1] = 10
+    P = (1 - np.eye(2, dtype=np.int64))
+    lab = gg.cut_general_graph(e, np.ones(len(e), dtype=np.int64), U, P)
+    assert list(lab) == [0] * 5 + [1] * 5
+    # gco's own docstring example (float) agrees
+    U = np.zeros((10, 2))
+    U[5:, 0] = 1.
+    U[:5, 1] = 1.
+    P = (1 - np.eye(2)) * 0.5
+    assert list(gg.cut_general_graph(e, np.array([1] * len(e)), U, P)) == [0] * 5 + [1] * 5
+    assert list(gco.cut_general_graph(e, np.array([1] * len(e)), U, P)) == [0] * 5 + [1] * 5
