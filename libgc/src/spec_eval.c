@@ -22,7 +22,7 @@ enum {
     I_NEG, I_NOT, I_ABS, I_SQ, I_SQRT, I_EXP, I_LOG, I_FLOOR, I_CEIL, I_ROUND,
     I_ADD, I_SUB, I_MUL, I_DIV, I_MOD, I_POW, I_MIN, I_MAX, I_ABSDIFF, I_SQDIFF,
     I_LT, I_LE, I_GT, I_GE, I_EQ, I_NE, I_AND, I_OR,
-    I_SEL, I_MEAN, I_SUM, I_MAXC, I_MINC, I_AVG, I_HIST
+    I_SEL, I_MEAN, I_SUM, I_MAXC, I_MINC, I_AVG, I_HIST, I_BTMEAN
 };
 
 typedef struct ins {
@@ -48,7 +48,7 @@ struct gcut__prog {
 
 typedef struct ectx {
     gcut_spec *s;
-    gcut_index y, z;
+    gcut_index y, z, x0, n;   /* row, and the chunk [x0, x0 + n) of it */
     float label, a, b, dist;
     int off[3];
     const float *labrow;
@@ -453,6 +453,8 @@ static int comp_call(comp *C, const gcut__sx *e)
     if (strcmp(f, "mean") == 0 || strcmp(f, "sum") == 0 || strcmp(f, "maxc") == 0 ||
         strcmp(f, "minc") == 0) {
         int op = f[0] == 's' ? I_SUM : f[1] == 'e' ? I_MEAN : f[1] == 'a' ? I_MAXC : I_MINC;
+        if (op == I_MEAN && C->p->ins[a].op == I_BT && !C->p->ins[C->p->ins[a].a].wide)
+            op = I_BTMEAN; /* fused kernel; undone in gcut__prog_compile if a is shared */
         k = emit(C, e, op, C->p->ins[a].level, C->p->ins[a].wide, 1);
         if (k >= 0) C->p->ins[k].a = a;
         return k;
@@ -553,6 +555,19 @@ gcut__prog *gcut__prog_compile(gcut_spec *s, const gcut__sx *e, int ctx, int che
         gcut__prog_free(s, p);
         return NULL;
     }
+    {
+        /* keep a fused mean(bt()) only when nothing else reads the bt() */
+        int i, j, uses;
+        for (i = 0; i < p->n; i++) {
+            if (p->ins[i].op != I_BTMEAN) continue;
+            uses = 0;
+            for (j = 0; j < p->n; j++)
+                uses += (p->ins[j].a == p->ins[i].a) + (p->ins[j].b == p->ins[i].a) +
+                        (p->ins[j].c == p->ins[i].a);
+            if (uses > 1 || p->root == p->ins[i].a) p->ins[i].op = I_MEAN;
+            else p->ins[p->ins[i].a].level = -1; /* never run on its own */
+        }
+    }
     return p;
 }
 
@@ -572,6 +587,7 @@ void gcut__prog_free(gcut_spec *s, gcut__prog *p)
 
 /* ---- kernels ------------------------------------------------------------------------ */
 #define BUF(p, i) ((p)->buf + (p)->ins[i].boff)
+#define CHUNK 64
 
 static gcut_index clampi(gcut_index v, gcut_index hi)
 {
@@ -674,7 +690,7 @@ gcut_status gcut__bt_prepare(gcut_spec *s, sp_input *in, int nb)
 }
 
 static void k_bt(gcut_spec *s, const ins *I, float *o, const float *dx, int wide_dx,
-                 gcut_index W, size_t rowbase)
+                 gcut_index stride, gcut_index nx, gcut_index x0, size_t rowbase)
 {
     const sp_input *A = &s->in[I->img], *B = &s->in[I->img2];
     int k = I->nb == 4, C = A->arr.c, c;
@@ -682,15 +698,15 @@ static void k_bt(gcut_spec *s, const ins *I, float *o, const float *dx, int wide
                 *ahi = A->bt_hi[k] + rowbase * C;
     const float *b = B->arr.data + rowbase * C, *blo = B->bt_lo[k] + rowbase * C,
                 *bhi = B->bt_hi[k] + rowbase * C;
-    gcut_index x;
+    gcut_index x, W = A->arr.w;
     long sh = 0;
     if (!wide_dx) sh = (long)floor((double)dx[0] + 0.5);
-    for (x = 0; x < W; x++) {
+    for (x = 0; x < nx; x++) {
         gcut_index xs;
         size_t pa, pb;
         if (wide_dx) sh = (long)floor((double)dx[x] + 0.5);
-        xs = clampi(x + (gcut_index)sh, W - 1);
-        pa = (size_t)x * C; pb = (size_t)xs * C;
+        xs = clampi(x0 + x + (gcut_index)sh, W - 1);
+        pa = (size_t)(x0 + x) * C; pb = (size_t)xs * C;
         for (c = 0; c < C; c++) {
             float av = a[pa + c], bv = b[pb + c], d1, d2;
             d1 = av - bhi[pb + c];
@@ -698,9 +714,49 @@ static void k_bt(gcut_spec *s, const ins *I, float *o, const float *dx, int wide
             d2 = bv - ahi[pa + c];
             if (alo[pa + c] - bv > d2) d2 = alo[pa + c] - bv;
             if (d2 < d1) d1 = d2;
-            o[(size_t)c * W + x] = d1 > 0 ? d1 : 0;
+            o[(size_t)c * stride + x] = d1 > 0 ? d1 : 0;
         }
     }
+}
+
+/* Fused mean(bt(A, B, dx)) for a shift that is the same along the chunk: one
+ * output channel, the channel loop unrolled for 1 and 3 channels. */
+static void k_btmean(gcut_spec *s, const ins *I, float *o, long sh, gcut_index nx,
+                     gcut_index x0, size_t rowbase)
+{
+    const sp_input *A = &s->in[I->img], *B = &s->in[I->img2];
+    int k = I->nb == 4, C = A->arr.c, c;
+    const float *a = A->arr.data + rowbase * C, *alo = A->bt_lo[k] + rowbase * C,
+                *ahi = A->bt_hi[k] + rowbase * C;
+    const float *b = B->arr.data + rowbase * C, *blo = B->bt_lo[k] + rowbase * C,
+                *bhi = B->bt_hi[k] + rowbase * C;
+    gcut_index x, W = A->arr.w, xs;
+    float inv = 1.0f / (float)C;
+#define BT1(pa, pb, out) do { \
+        float av_ = a[pa], bv_ = b[pb], d1_, d2_; \
+        d1_ = av_ - bhi[pb]; if (blo[pb] - av_ > d1_) d1_ = blo[pb] - av_; \
+        d2_ = bv_ - ahi[pa]; if (alo[pa] - bv_ > d2_) d2_ = alo[pa] - bv_; \
+        if (d2_ < d1_) d1_ = d2_; \
+        out = d1_ > 0 ? d1_ : 0; } while (0)
+    for (x = 0; x < nx; x++) {
+        size_t pa, pb;
+        float t0, t1, t2;
+        xs = x0 + x + (gcut_index)sh;
+        xs = xs < 0 ? 0 : xs > W - 1 ? W - 1 : xs;
+        pa = (size_t)(x0 + x) * C; pb = (size_t)xs * C;
+        if (C == 3) {
+            BT1(pa, pb, t0); BT1(pa + 1, pb + 1, t1); BT1(pa + 2, pb + 2, t2);
+            o[x] = (t0 + t1 + t2) * inv;
+        } else if (C == 1) {
+            BT1(pa, pb, t0);
+            o[x] = t0;
+        } else {
+            float t = 0;
+            for (c = 0; c < C; c++) { BT1(pa + c, pb + c, t0); t += t0; }
+            o[x] = t * inv;
+        }
+    }
+#undef BT1
 }
 
 static void run_sub_rows(gcut_spec *s, gcut__prog *p, ectx *c);
@@ -733,7 +789,7 @@ static gcut_status run_global(gcut_spec *s, gcut__prog *p, ins *I)
         for (z = 0; z < s->D; z++)
             for (y = 0; y < s->H; y++) {
                 const float *m, *row;
-                c.y = y; c.z = z;
+                c.y = y; c.z = z; c.x0 = 0; c.n = W;
                 run_sub_rows(s, sp, &c);
                 m = BUF(sp, sp->root);
                 row = in->arr.data + ((size_t)z * s->H + y) * W * C;
@@ -759,7 +815,7 @@ static gcut_status run_global(gcut_spec *s, gcut__prog *p, ins *I)
         for (y = 0; y < s->H; y++) {
             const float *r;
             int w;
-            c.y = y; c.z = z;
+            c.y = y; c.z = z; c.x0 = 0; c.n = W;
             run_sub_rows(s, sp, &c);
             r = BUF(sp, sp->root);
             w = sp->ins[sp->root].wide;
@@ -828,21 +884,21 @@ static void run_sub_rows(gcut_spec *s, gcut__prog *p, ectx *c)
 static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
 {
     int i, ch;
-    gcut_index W = p->W, x, n;
+    gcut_index W = p->W, x, n, nx = cx->n, x0 = cx->x0, GW = s->W;
     for (i = 0; i < p->n; i++) {
         ins *I = &p->ins[i];
         float *o;
         if (I->level != level) continue;
         o = p->buf + I->boff;
-        n = I->wide ? W : 1;
+        n = I->wide ? nx : 1;
         switch (I->op) {
         case I_CONST: o[0] = I->k; break;
         case I_AVG: break; /* filled by run_global */
-        case I_X: for (x = 0; x < W; x++) o[x] = (float)x; break;
+        case I_X: for (x = 0; x < nx; x++) o[x] = (float)(x0 + x); break;
         case I_Y: o[0] = (float)cx->y; break;
         case I_Z: o[0] = (float)cx->z; break;
         case I_LABEL: o[0] = cx->label; break;
-        case I_LABROW: memcpy(o, cx->labrow, (size_t)W * sizeof(float)); break;
+        case I_LABROW: memcpy(o, cx->labrow + x0, (size_t)nx * sizeof(float)); break;
         case I_VA: o[0] = cx->a; break;
         case I_VB: o[0] = cx->b; break;
         case I_DIST: o[0] = cx->dist; break;
@@ -856,11 +912,11 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
                 zz = clampi(zz + cx->off[2], s->D - 1);
                 dxo = cx->off[0];
             }
-            row = in->arr.data + ((size_t)zz * s->H + yy) * (size_t)W * C;
-            if (C == 1 && dxo == 0) { memcpy(o, row, (size_t)W * sizeof(float)); break; }
+            row = in->arr.data + ((size_t)zz * s->H + yy) * (size_t)GW * C;
+            if (C == 1 && dxo == 0) { memcpy(o, row + x0, (size_t)nx * sizeof(float)); break; }
             for (ch = 0; ch < C; ch++)
-                for (x = 0; x < W; x++)
-                    o[(size_t)ch * W + x] = row[(size_t)clampi(x + dxo, W - 1) * C + ch];
+                for (x = 0; x < nx; x++)
+                    o[(size_t)ch * W + x] = row[(size_t)clampi(x0 + x + dxo, GW - 1) * C + ch];
             break;
         }
         case I_GATHER: {
@@ -868,10 +924,10 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
             int C = in->arr.c;
             const float *xa = BUF(p, I->a), *ya = BUF(p, I->b), *za = I->c >= 0 ? BUF(p, I->c) : NULL;
             int wx = p->ins[I->a].wide, wy = p->ins[I->b].wide, wz = I->c >= 0 && p->ins[I->c].wide;
-            for (x = 0; x < W; x++) {
-                gcut_index xi = to_index(xa[wx ? x : 0], W), yi = to_index(ya[wy ? x : 0], s->H);
+            for (x = 0; x < nx; x++) {
+                gcut_index xi = to_index(xa[wx ? x : 0], GW), yi = to_index(ya[wy ? x : 0], s->H);
                 gcut_index zi = za ? to_index(za[wz ? x : 0], s->D) : cx->z;
-                const float *px = in->arr.data + (((size_t)zi * s->H + yi) * W + xi) * C;
+                const float *px = in->arr.data + (((size_t)zi * s->H + yi) * GW + xi) * C;
                 for (ch = 0; ch < C; ch++) o[(size_t)ch * W + x] = px[ch];
             }
             break;
@@ -881,21 +937,21 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
             int C = in->arr.c;
             const float *xa = BUF(p, I->a), *ya = BUF(p, I->b);
             int wx = p->ins[I->a].wide, wy = p->ins[I->b].wide;
-            const float *base = in->arr.data + (size_t)cx->z * s->H * W * C;
-            for (x = 0; x < W; x++) {
+            const float *base = in->arr.data + (size_t)cx->z * s->H * GW * C;
+            for (x = 0; x < nx; x++) {
                 double fx = xa[wx ? x : 0], fy = ya[wy ? x : 0], x0f, y0f, ax, ay;
-                gcut_index x0, y0, x1, y1;
+                gcut_index xa0, y0, x1, y1;
                 if (!(fx >= 0)) fx = 0;
                 if (!(fy >= 0)) fy = 0;
-                if (fx > (double)(W - 1)) fx = (double)(W - 1);
+                if (fx > (double)(GW - 1)) fx = (double)(GW - 1);
                 if (fy > (double)(s->H - 1)) fy = (double)(s->H - 1);
                 x0f = floor(fx); y0f = floor(fy);
                 ax = fx - x0f; ay = fy - y0f;
-                x0 = (gcut_index)x0f; y0 = (gcut_index)y0f;
-                x1 = x0 + 1 < W ? x0 + 1 : x0; y1 = y0 + 1 < s->H ? y0 + 1 : y0;
+                xa0 = (gcut_index)x0f; y0 = (gcut_index)y0f;
+                x1 = xa0 + 1 < GW ? xa0 + 1 : xa0; y1 = y0 + 1 < s->H ? y0 + 1 : y0;
                 for (ch = 0; ch < C; ch++) {
-                    double v00 = base[((size_t)y0 * W + x0) * C + ch], v01 = base[((size_t)y0 * W + x1) * C + ch];
-                    double v10 = base[((size_t)y1 * W + x0) * C + ch], v11 = base[((size_t)y1 * W + x1) * C + ch];
+                    double v00 = base[((size_t)y0 * GW + xa0) * C + ch], v01 = base[((size_t)y0 * GW + x1) * C + ch];
+                    double v10 = base[((size_t)y1 * GW + xa0) * C + ch], v11 = base[((size_t)y1 * GW + x1) * C + ch];
                     o[(size_t)ch * W + x] = (float)((1 - ay) * ((1 - ax) * v00 + ax * v01) +
                                                     ay * ((1 - ax) * v10 + ax * v11));
                 }
@@ -903,19 +959,25 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
             break;
         }
         case I_BT: {
-            size_t rowbase = ((size_t)cx->z * s->H + cx->y) * (size_t)W;
-            k_bt(s, I, o, BUF(p, I->a), p->ins[I->a].wide, W, rowbase);
+            size_t rowbase = ((size_t)cx->z * s->H + cx->y) * (size_t)GW;
+            k_bt(s, I, o, BUF(p, I->a), p->ins[I->a].wide, W, nx, x0, rowbase);
+            break;
+        }
+        case I_BTMEAN: {
+            size_t rowbase = ((size_t)cx->z * s->H + cx->y) * (size_t)GW;
+            const ins *BI = &p->ins[I->a];
+            k_btmean(s, BI, o, (long)floor((double)BUF(p, BI->a)[0] + 0.5), nx, x0, rowbase);
             break;
         }
         case I_HIST: {
             const sp_input *in = &s->in[I->img];
             int C = in->arr.c, b;
             float range = in->bits == 16 ? 65536.0f : 256.0f, sc = (float)I->bins / range;
-            const float *row = in->arr.data + ((size_t)cx->z * s->H + cx->y) * (size_t)W * C;
-            for (x = 0; x < W; x++) {
+            const float *row = in->arr.data + ((size_t)cx->z * s->H + cx->y) * (size_t)GW * C;
+            for (x = 0; x < nx; x++) {
                 size_t bi = 0;
                 for (ch = 0; ch < C; ch++) {
-                    b = (int)(row[(size_t)x * C + ch] * sc);
+                    b = (int)(row[(size_t)(x0 + x) * C + ch] * sc);
                     b = b < 0 ? 0 : b >= I->bins ? I->bins - 1 : b;
                     bi = bi * (size_t)I->bins + (size_t)b;
                 }
@@ -926,10 +988,10 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
         case I_MEAN: case I_SUM: case I_MAXC: case I_MINC: {
             const ins *A = &p->ins[I->a];
             const float *a = BUF(p, I->a);
-            gcut_index m = A->wide ? W : 1;
+            gcut_index m = A->wide ? nx : 1;
             memcpy(o, a, (size_t)m * sizeof(float));
             for (ch = 1; ch < A->nc; ch++) {
-                const float *r = a + (size_t)ch * m;
+                const float *r = a + (size_t)ch * (A->wide ? W : 1);
                 if (I->op == I_MAXC) { for (x = 0; x < m; x++) if (r[x] > o[x]) o[x] = r[x]; }
                 else if (I->op == I_MINC) { for (x = 0; x < m; x++) if (r[x] < o[x]) o[x] = r[x]; }
                 else for (x = 0; x < m; x++) o[x] += r[x];
@@ -946,7 +1008,7 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
                 const float *a = BUF(p, I->a);
                 const float *b = BUF(p, I->b) + (B->nc > 1 ? (size_t)ch * (B->wide ? W : 1) : 0);
                 const float *c = BUF(p, I->c) + (Cc->nc > 1 ? (size_t)ch * (Cc->wide ? W : 1) : 0);
-                float *oc = o + (size_t)ch * n;
+                float *oc = o + (size_t)ch * (I->wide ? W : 1);
                 gcut_index sa = A->wide, sb = B->wide, sc = Cc->wide;
                 for (x = 0; x < n; x++) oc[x] = a[x * sa] != 0 ? b[x * sb] : c[x * sc];
             }
@@ -958,10 +1020,12 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
                 for (ch = 0; ch < I->nc; ch++) {
                     const float *a = BUF(p, I->a) + (A->nc > 1 ? (size_t)ch * (A->wide ? W : 1) : 0);
                     const float *b = BUF(p, I->b) + (B->nc > 1 ? (size_t)ch * (B->wide ? W : 1) : 0);
-                    binop(I->op, o + (size_t)ch * n, a, A->wide, b, B->wide, n);
+                    binop(I->op, o + (size_t)ch * (I->wide ? W : 1), a, A->wide, b, B->wide, n);
                 }
             } else {
-                unop(I->op, o, BUF(p, I->a), n * I->nc);
+                for (ch = 0; ch < I->nc; ch++)
+                    unop(I->op, o + (size_t)ch * (I->wide ? W : 1),
+                         BUF(p, I->a) + (size_t)ch * (I->wide ? W : 1), n);
             }
             break;
         }
@@ -1013,6 +1077,7 @@ gcut_status gcut__eval_smooth(gcut_spec *s)
     if (st != GCUT_OK) { gcut__prog_free(s, p); return st; }
     memset(&c, 0, sizeof c);
     c.s = s;
+    c.n = 1;
     for (i = 0; i < L; i++)
         for (j = 0; j < L; j++) {
             double v;
@@ -1046,7 +1111,8 @@ gcut_status gcut__eval_data(gcut_spec *s)
     }
     p = gcut__prog_compile(s, s->data, CTX_DATA, 0, &st);
     if (p == NULL) return st;
-    st = prepare(s, p, W);
+    /* chunks of CHUNK pixels keep the chunk's cost block (CHUNK x L floats) in cache */
+    st = prepare(s, p, W < CHUNK ? W : CHUNK);
     if (st != GCUT_OK) { gcut__prog_free(s, p); return st; }
     memset(&c, 0, sizeof c);
     c.s = s;
@@ -1056,17 +1122,23 @@ gcut_status gcut__eval_data(gcut_spec *s)
             size_t base = ((size_t)z * s->H + y) * (size_t)W;
             float *dst = s->costs + base * (size_t)L;
             double chk = 0;
+            gcut_index x0;
             c.y = y; c.z = z;
-            exec(s, p, &c, 1);
-            for (l = 0; l < L; l++) {
-                c.label = (float)s->labval[l];
-                exec(s, p, &c, 2);
-                if (p->ins[p->root].wide) {
-                    float *d = dst + l;
-                    for (x = 0; x < W; x++) { d[(size_t)x * L] = root[x]; chk += root[x]; }
-                } else {
-                    for (x = 0; x < W; x++) dst[(size_t)x * L + l] = root[0];
-                    chk += root[0];
+            for (x0 = 0; x0 < W; x0 += CHUNK) {
+                gcut_index nx = W - x0 < CHUNK ? W - x0 : CHUNK;
+                float *dc = dst + (size_t)x0 * L;
+                c.x0 = x0; c.n = nx;
+                exec(s, p, &c, 1);
+                for (l = 0; l < L; l++) {
+                    c.label = (float)s->labval[l];
+                    exec(s, p, &c, 2);
+                    if (p->ins[p->root].wide) {
+                        float *d = dc + l;
+                        for (x = 0; x < nx; x++) { d[(size_t)x * L] = root[x]; chk += root[x]; }
+                    } else {
+                        for (x = 0; x < nx; x++) dc[(size_t)x * L + l] = root[0];
+                        chk += root[0];
+                    }
                 }
             }
             if (chk != chk) {
@@ -1110,7 +1182,7 @@ gcut_status gcut__eval_weights(gcut_spec *s)
                 int inside = y + oy >= 0 && y + oy < s->H && z + oz >= 0 && z + oz < s->D;
                 const float *r = NULL;
                 int wide = 0;
-                c.y = y; c.z = z;
+                c.y = y; c.z = z; c.x0 = 0; c.n = W;
                 if (p != NULL && inside) {
                     exec(s, p, &c, 1);
                     r = BUF(p, p->root);
@@ -1168,7 +1240,7 @@ gcut_status gcut__eval_fixes(gcut_spec *s)
             for (y = 0; y < s->H && st == GCUT_OK; y++) {
                 const float *rv, *rc;
                 int wv, wc;
-                c.y = y; c.z = z;
+                c.y = y; c.z = z; c.x0 = 0; c.n = W;
                 exec(s, pv, &c, 1);
                 exec(s, pc, &c, 1);
                 rv = BUF(pv, pv->root); rc = BUF(pc, pc->root);
@@ -1224,7 +1296,7 @@ gcut_status gcut__eval_output(gcut_spec *s, int k, const int *labels, float *dst
             size_t base = ((size_t)z * s->H + y) * (size_t)W;
             const float *r;
             for (x = 0; x < W; x++) lab[x] = (float)s->labval[labels[base + x]];
-            c.y = y; c.z = z;
+            c.y = y; c.z = z; c.x0 = 0; c.n = W;
             exec(s, p, &c, 1);
             r = BUF(p, p->root);
             for (x = 0; x < W; x++) dst[base + x] = r[p->ins[p->root].wide ? x : 0];
