@@ -19,15 +19,27 @@ $(BUILD)/tests/test_maxflow_san: tests/core/test_maxflow.c tests/oracle/ek.c $(C
 	@mkdir -p $(@D)
 	$(CC) $(CORE_TEST_SAN) -o $@ tests/core/test_maxflow.c tests/oracle/ek.c $(CORE_SRC) -lm
 
+$(BUILD)/tests/test_dimacs: tests/core/test_dimacs.c tests/core/testutil.h $(LIB_A) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_CFLAGS) -o $@ tests/core/test_dimacs.c $(LIB_A) $(OPT_LIBS) -lm
+
+$(BUILD)/tests/test_dimacs_san: tests/core/test_dimacs.c $(CORE_SRC) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_SAN) -o $@ tests/core/test_dimacs.c $(CORE_SRC) -lm
+
 .PHONY: test-core test-core-sanitize
-test-core: $(BUILD)/tests/test_maxflow
+test-core: $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs
 	$(BUILD)/tests/test_maxflow $(TEST_CORE_N) 1
+	$(BUILD)/tests/test_dimacs tests/core/dimacs $(BUILD)/tests/test_dimacs.cut
 
-test-core-sanitize: $(BUILD)/tests/test_maxflow_san $(BUILD)/tests/test_maxflow
+test-core-sanitize: $(BUILD)/tests/test_maxflow_san $(BUILD)/tests/test_maxflow \
+                    $(BUILD)/tests/test_dimacs_san $(BUILD)/tests/test_dimacs
 	$(BUILD)/tests/test_maxflow_san 2000 3
+	$(BUILD)/tests/test_dimacs_san tests/core/dimacs $(BUILD)/tests/test_dimacs_san.cut
 	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_maxflow 300 4
+	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_dimacs tests/core/dimacs $(BUILD)/tests/test_dimacs_vg.cut
 
-ALL_TARGETS += $(BUILD)/tests/test_maxflow
+ALL_TARGETS += $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs
 TEST_TARGETS += test-core
 SANITIZE_TARGETS += test-core-sanitize
 

@@ -119,19 +119,28 @@ GCUT_API gcut_status gcut_graph_estimate_bytes(double nodes, double edges, doubl
 GCUT_API void gcut_graph_reset(gcut_graph *g);
 
 /* ---- DIMACS max-flow format --------------------------------------------------
- * Reads "p max N M", "n ID s|t", "a U V CAP" lines ("c" comments).  Errors are
- * GCUT_EPARSE with "name:line:col: message" in gcut_graph_errmsg(*out) -- or, if
- * *out is NULL on return, in errbuf (errbuf_len bytes; may be 0).  The source and
- * sink nodes become t-links; *out is a new graph with N-2 nodes and
- * node_map[k] = graph node of DIMACS node k+1 (-1 for s and t), node_map may be
- * NULL, else the caller frees it with the same allocator (free(NULL allocator)). */
+ * Reads "p max N M" (once, first), "n ID s" and "n ID t" (before the arcs) and M
+ * "a U V CAP" lines (CAP finite, >= 0); "c" lines are comments.  On success *out
+ * is a new graph with N-2 nodes: arcs out of s / into t become t-links, an s->t
+ * arc adds its capacity to the flow, arcs into s, out of t and loops are ignored,
+ * an arc v->u right after u->v becomes the reverse capacity of the same edge.
+ * DIMACS node k (not s, t) is graph node k - 1 - (k > s) - (k > t); see
+ * gcut_dimacs_graph_node.  On failure *out is NULL and errbuf (errbuf_len bytes,
+ * may be NULL/0) holds "name:line:col: message" (GCUT_EPARSE; col is 1-based in
+ * bytes), or a message for GCUT_ENOMEM / GCUT_EIO / GCUT_EOVERFLOW.  name labels
+ * the messages (NULL: "<dimacs>").  Free *out with gcut_graph_free. */
 GCUT_API gcut_status gcut_dimacs_parse(gcut_graph **out, const char *text, size_t len,
                                        const char *name, const gcut_allocator *a,
                                        char *errbuf, size_t errbuf_len);
 GCUT_API gcut_status gcut_dimacs_read_file(gcut_graph **out, const char *path,
                                            const gcut_allocator *a, char *errbuf,
                                            size_t errbuf_len);
-/* Write the minimum cut: one line per DIMACS node "n ID 0|1" (0 = source side). */
+/* Graph node of DIMACS node id; -1 for s, t, ids out of range or a graph not read
+ * from DIMACS. */
+GCUT_API gcut_index gcut_dimacs_graph_node(const gcut_graph *g, long id);
+/* After a maxflow, write the minimum cut: one line "n ID 0|1" per DIMACS node
+ * 1..N in order (0 = source side; s is 0, t is 1).  GCUT_EMISUSE if g was not read
+ * from DIMACS or not solved, GCUT_EIO if the file cannot be written. */
 GCUT_API gcut_status gcut_dimacs_write_cut(const gcut_graph *g, const char *path);
 
 #ifdef __cplusplus

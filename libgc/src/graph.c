@@ -87,6 +87,7 @@ static void init_fields(gcut_graph *g)
     g->t_abs_sum = 0;
     g->n_aug = 0;
     g->n_orphans = 0;
+    g->dimacs_n = g->dimacs_s = g->dimacs_t = 0;
     if (g->nodes != NULL) {
         memset(&g->nodes[0], 0, sizeof(gcut__node));
         g->nodes[0].first = 0;

@@ -94,6 +94,10 @@ struct gcut_graph {
     double max_nodes, max_arcs;
     int algorithm, order, threads;
 
+    /* set by the DIMACS reader (dimacs.c): node count, source and sink ids; 0 if
+       the graph was not read from DIMACS */
+    long dimacs_n, dimacs_s, dimacs_t;
+
     /* statistics of the last solve */
     long n_aug, n_orphans;
 };
