@@ -1032,12 +1032,95 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
     }
 }
 
+/* ---- exact (double) evaluation of scalar expressions ------------------------------------
+ * Constants, label sets and the smooth table are evaluated in double by walking the
+ * tree (the row engine works in float).  Returns 0 and *v, or -1 when e holds
+ * something only the row engine handles (inputs, avg, ...).  Names are already
+ * checked by the compiler. */
+static int eval_d(gcut_spec *s, const gcut__sx *e, double a, double b, int depth, double *v)
+{
+    double x[SX_MAXKID];
+    int i;
+    if (depth > GCUT_SPEC_MAX_DEPTH + GCUT_SPEC_MAX_LETS) return -1;
+    switch (e->kind) {
+    case SX_NUM: *v = e->num; return 0;
+    case SX_NAME:
+        if (strcmp(e->name, "inf") == 0) { *v = GCUT_INF; return 0; }
+        if (strcmp(e->name, "pi") == 0) { *v = 3.14159265358979323846; return 0; }
+        if (strcmp(e->name, "true") == 0) { *v = 1; return 0; }
+        if (strcmp(e->name, "false") == 0) { *v = 0; return 0; }
+        if (strcmp(e->name, "a") == 0) { *v = a; return 0; }
+        if (strcmp(e->name, "b") == 0) { *v = b; return 0; }
+        for (i = 0; i < s->n_let; i++)
+            if (strcmp(s->let[i].name, e->name) == 0) return eval_d(s, s->let[i].e, a, b, depth + 1, v);
+        for (i = 0; i < s->n_par; i++)
+            if (strcmp(s->par[i].name, e->name) == 0) {
+                if (s->par[i].value != s->par[i].value) return -1;
+                *v = s->par[i].value;
+                return 0;
+            }
+        return -1;
+    case SX_UN:
+        if (eval_d(s, e->kid[0], a, b, depth + 1, &x[0])) return -1;
+        *v = e->op == '-' ? -x[0] : (double)(x[0] == 0);
+        return 0;
+    case SX_BIN:
+        if (eval_d(s, e->kid[0], a, b, depth + 1, &x[0]) || eval_d(s, e->kid[1], a, b, depth + 1, &x[1]))
+            return -1;
+        switch (e->op) {
+        case '+': *v = x[0] + x[1]; break;
+        case '-': *v = x[0] - x[1]; break;
+        case '*': *v = x[0] * x[1]; break;
+        case '/': *v = x[0] / x[1]; break;
+        case '%': *v = x[1] != 0 ? fmod(x[0], x[1]) : x[0]; break;
+        case '^': *v = pow(x[0], x[1]); break;
+        case '<': *v = x[0] < x[1]; break;
+        case '>': *v = x[0] > x[1]; break;
+        case OP_LE: *v = x[0] <= x[1]; break;
+        case OP_GE: *v = x[0] >= x[1]; break;
+        case OP_EQ: *v = x[0] == x[1]; break;
+        case OP_NE: *v = x[0] != x[1]; break;
+        case OP_AND: *v = x[0] != 0 && x[1] != 0; break;
+        default: *v = x[0] != 0 || x[1] != 0; break;
+        }
+        return 0;
+    case SX_CALL: {
+        const char *f = e->name;
+        if (strcmp(f, "bt") == 0 || strcmp(f, "bilinear") == 0 || strcmp(f, "avg") == 0 ||
+            strcmp(f, "hist") == 0)
+            return -1;
+        for (i = 0; i < e->nkid; i++)
+            if (eval_d(s, e->kid[i], a, b, depth + 1, &x[i])) return -1;
+        if (strcmp(f, "abs") == 0) *v = fabs(x[0]);
+        else if (strcmp(f, "sq") == 0) *v = x[0] * x[0];
+        else if (strcmp(f, "sqrt") == 0) *v = sqrt(x[0]);
+        else if (strcmp(f, "exp") == 0) *v = exp(x[0]);
+        else if (strcmp(f, "log") == 0) *v = log(x[0]);
+        else if (strcmp(f, "floor") == 0) *v = floor(x[0]);
+        else if (strcmp(f, "ceil") == 0) *v = ceil(x[0]);
+        else if (strcmp(f, "round") == 0) *v = floor(x[0] + 0.5);
+        else if (strcmp(f, "min") == 0 || strcmp(f, "trunc") == 0) *v = x[0] < x[1] ? x[0] : x[1];
+        else if (strcmp(f, "max") == 0) *v = x[0] > x[1] ? x[0] : x[1];
+        else if (strcmp(f, "absdiff") == 0) *v = fabs(x[0] - x[1]);
+        else if (strcmp(f, "sqdiff") == 0) *v = (x[0] - x[1]) * (x[0] - x[1]);
+        else if (strcmp(f, "clamp") == 0) *v = x[0] < x[1] ? x[1] : x[0] > x[2] ? x[2] : x[0];
+        else if (strcmp(f, "if") == 0) *v = x[0] != 0 ? x[1] : x[2];
+        else if (strcmp(f, "mean") == 0 || strcmp(f, "sum") == 0 || strcmp(f, "maxc") == 0 ||
+                 strcmp(f, "minc") == 0) *v = x[0];
+        else return -1;
+        return 0;
+    }
+    default: return -1;
+    }
+}
+
 /* ---- entry points ---------------------------------------------------------------------- */
 gcut_status gcut__eval_scalar(gcut_spec *s, const gcut__sx *e, int ctx, double *v)
 {
     gcut_status st;
     gcut__prog *p = gcut__prog_compile(s, e, ctx, 0, &st);
     if (p == NULL) return st;
+    if (!p->uses_input && eval_d(s, e, 0, 0, 0, v) == 0) { gcut__prog_free(s, p); return GCUT_OK; }
     st = prepare(s, p, 1);
     if (st == GCUT_OK) *v = BUF(p, p->root)[0];
     gcut__prog_free(s, p);
@@ -1081,9 +1164,11 @@ gcut_status gcut__eval_smooth(gcut_spec *s)
     for (i = 0; i < L; i++)
         for (j = 0; j < L; j++) {
             double v;
-            c.a = (float)s->labval[i]; c.b = (float)s->labval[j];
-            exec(s, p, &c, 1);
-            v = BUF(p, p->root)[0];
+            if (eval_d(s, s->smooth, s->labval[i], s->labval[j], 0, &v)) {
+                c.a = (float)s->labval[i]; c.b = (float)s->labval[j];
+                exec(s, p, &c, 1);
+                v = BUF(p, p->root)[0];
+            }
             if (!(v >= 0) || v == GCUT_INF) {
                 char b[160];
                 gcut__format(b, sizeof b, "smooth term V(%g, %g) = %g: must be finite and >= 0",
