@@ -16,8 +16,8 @@ $(PY_PKG_LIB): $(LIB_SO)
 	cp -f $(LIB_SO) $@
 
 ALL_TARGETS  += $(PY_PKG_LIB)
-# registered in TEST_TARGETS once the C library they need is in the tree:
-# TEST_TARGETS += test-python test-rust
+
+TEST_TARGETS += test-python test-rust
 
 .PHONY: python-lib test-python test-rust
 python-lib: $(PY_PKG_LIB)

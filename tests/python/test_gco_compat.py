@@ -128,6 +128,7 @@ def test_general_graph_vs_gco(seed):
     e = rng.integers(0, n, (m, 2))
     e.sort(axis=1)
     e = e[e[:, 0] < e[:, 1]]
+    e = np.unique(e, axis=0)         # gco-wrapper 3.0.9 segfaults on repeated pairs
     U = rng.random((n, L)) * 10                      # float: gco's scaling path
     Wt = rng.random(len(e)) * 3
     P = (1 - np.eye(L)) * 2.0
@@ -159,3 +160,18 @@ def test_general_graph_integer_inputs_are_solved():
     P = (1 - np.eye(2)) * 0.5
     assert list(gg.cut_general_graph(e, np.array([1] * len(e)), U, P)) == [0] * 5 + [1] * 5
     assert list(gco.cut_general_graph(e, np.array([1] * len(e)), U, P)) == [0] * 5 + [1] * 5
+
+
+def test_general_graph_repeated_pairs_are_summed():
+    """(gco-wrapper crashes on these.)  Two copies of a pair act as one with the
+    summed weight."""
+    rng = np.random.default_rng(3)
+    U = rng.integers(0, 10, (6, 3)).astype(np.int64)
+    P = (1 - np.eye(3, dtype=np.int64)) * 3
+    e1 = np.array([[0, 1], [1, 2], [2, 3], [3, 4], [4, 5], [0, 1], [2, 3]])
+    w1 = np.array([1, 2, 1, 2, 1, 2, 3], dtype=np.int64)
+    e2 = np.array([[0, 1], [1, 2], [2, 3], [3, 4], [4, 5]])
+    w2 = np.array([3, 2, 4, 2, 1], dtype=np.int64)
+    l1 = gg.cut_general_graph(e1, w1, U, P)
+    l2 = gg.cut_general_graph(e2, w2, U, P)
+    assert gg.general_energy(e1, w1, U, P, l1) == gg.general_energy(e2, w2, U, P, l2)

@@ -29,7 +29,8 @@ Differences, on purpose:
   `down_weight_factor` and then truncates them to int32, which sets every cost to
   0 (its result is then just the initial labeling); gcut minimises the integer
   energy as given.  Float inputs are scaled and quantised exactly as in gco;
-* cut_general_graph keeps edges given as (s1 > s2) (gco silently drops them;
+* cut_general_graph sums repeated pairs (gco-wrapper 3.0.9 crashes on them) and
+  keeps edges given as (s1 > s2) (gco silently drops them;
   V is symmetric, so the order does not matter); s1 == s2 pairs are dropped as
   in gco; pairwise_cost=None means Potts (1 - eye), where gco fails.
 """
@@ -184,6 +185,27 @@ def _grid_weight_planes(planes, height, width, connectivity):
     return out.reshape(len(offs), -1)
 
 
+def _set_smooth(m, V):
+    """V as a table, or as the library's Potts / truncated-linear kinds when it
+    is exactly one of them (same energy; lets the library take its fast path)."""
+    L = V.shape[0]
+    Vd = V.astype(np.float64)
+    if L >= 2:
+        c = Vd[0, 1]
+        if c >= 0 and np.array_equal(Vd, c * (1.0 - np.eye(L))):
+            m.set_smooth("potts", c)
+            return
+        a, b = np.meshgrid(np.arange(L), np.arange(L))
+        dist = np.abs(a - b).astype(np.float64)
+        if c > 0 and np.array_equal(np.diag(Vd), np.zeros(L)):
+            k = Vd / c
+            T = k.max()
+            if np.array_equal(k, np.minimum(dist, T)):
+                m.set_smooth("linear", c, T if T < L - 1 else -1.0)
+                return
+    m.set_smooth_table(Vd)
+
+
 def _run(m, n_iter, algorithm):
     opt = "expansion" if algorithm == "expansion" else "swap"
     m.optimize(opt, max_cycles=(None if n_iter is None or n_iter < 0 else int(n_iter)), seed=0)
@@ -204,7 +226,7 @@ def cut_grid_graph(unary_cost, pairwise_cost, cost_v, cost_h, cost_dr=None, cost
     m = MRF(height * width, n_labels)
     try:
         m.set_data_costs(D.astype(np.float64))
-        m.set_smooth_table(V.astype(np.float64))
+        _set_smooth(m, V)
         m.set_grid((width, height), conn, _grid_weight_planes(planes, height, width, conn))
         return _run(m, n_iter, algorithm)
     finally:
@@ -276,7 +298,7 @@ def cut_general_graph(edges, edge_weights, unary_cost, pairwise_cost=None, n_ite
     m = MRF(n_sites, n_labels)
     try:
         m.set_data_costs(D.astype(np.float64))
-        m.set_smooth_table(V.astype(np.float64))
+        _set_smooth(m, V)
         m.add_neighbors(s1, s2, W.astype(np.float64))
         if init_labels is not None:
             init = np.asarray(init_labels)
