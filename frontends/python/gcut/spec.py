@@ -1,0 +1,295 @@
+"""Energy specs (.gce text, docs/dsl.md) run from Python (libgcut's gcut_spec).
+
+    >>> spec = gcut.Spec("energies/stereo-potts.gce")
+    >>> out = spec.run(inputs={"left": L, "right": R}, params={"disparities": 16})
+    >>> out["disparity"]            # float32 array, (h, w) for one-channel images
+    >>> spec.energy, spec.stats     # energy of the result, timings and counts
+
+Arrays: 2-D images are (h, w) or (h, w, c) numpy arrays; volumes (d, h, w).
+Values are passed as float32 samples (x fastest, channels interleaved -- numpy's
+C order), outputs come back the same way.  Malformed specs raise ParseError with
+``source``, ``line``, ``col`` set and the message "file:line:col: ...".
+"""
+
+import ctypes
+import os
+
+import numpy as np
+
+from . import _ffi
+from ._ffi import fn, c_index
+from .errors import error_for_status, ParseError
+
+__all__ = ["Spec"]
+
+IN_GRAY, IN_RGB, IN_VOLUME, IN_SEEDS, IN_CAMERAS = 1, 2, 3, 4, 5
+_KIND = {1: "gray", 2: "rgb", 3: "volume", 4: "seeds", 5: "cameras"}
+_PTYPE = {1: "int", 2: "real", 3: "bool", 4: "choice"}
+_STATS = {"build_seconds": 1, "optimize_seconds": 2, "energy": 3, "labels": 4, "sites": 5,
+          "cycles": 6, "smooth_kind": 7}
+
+
+class _Diag(ctypes.Structure):
+    _fields_ = [("source", ctypes.c_char * 256), ("line", ctypes.c_int), ("col", ctypes.c_int),
+                ("msg", ctypes.c_char * 512)]
+
+
+class _Array(ctypes.Structure):
+    _fields_ = [("w", c_index), ("h", c_index), ("d", c_index), ("c", ctypes.c_int),
+                ("data", ctypes.POINTER(ctypes.c_float))]
+
+
+_P = ctypes.c_void_p
+_cs = ctypes.c_char_p
+_pcs = ctypes.POINTER(ctypes.c_char_p)
+_pi = ctypes.POINTER(ctypes.c_int)
+_pd = ctypes.POINTER(ctypes.c_double)
+_DECLS = {
+    "gcut_spec_parse": (ctypes.c_int, [ctypes.POINTER(_P), _cs, ctypes.c_size_t, _cs, _P,
+                                       ctypes.POINTER(_Diag)]),
+    "gcut_spec_parse_file": (ctypes.c_int, [ctypes.POINTER(_P), _cs, _P, ctypes.POINTER(_Diag)]),
+    "gcut_spec_free": (None, [_P]),
+    "gcut_spec_errmsg": (_cs, [_P]),
+    "gcut_spec_last_diag": (ctypes.POINTER(_Diag), [_P]),
+    "gcut_spec_description": (_cs, [_P]),
+    "gcut_spec_input_count": (ctypes.c_int, [_P]),
+    "gcut_spec_input_info": (ctypes.c_int, [_P, ctypes.c_int, _pcs, _pi, _pi, _pcs]),
+    "gcut_spec_param_count": (ctypes.c_int, [_P]),
+    "gcut_spec_param_info": (ctypes.c_int, [_P, ctypes.c_int, _pcs, _pi, _pd, _pd, _pd, _pcs,
+                                            _pcs, _pcs]),
+    "gcut_spec_output_count": (ctypes.c_int, [_P]),
+    "gcut_spec_output_info": (ctypes.c_int, [_P, ctypes.c_int, _pcs, _pcs]),
+    "gcut_spec_describe": (ctypes.c_int, [_P, ctypes.c_char_p, ctypes.c_size_t,
+                                          ctypes.POINTER(ctypes.c_size_t)]),
+    "gcut_spec_set_param": (ctypes.c_int, [_P, _cs, ctypes.c_double]),
+    "gcut_spec_set_param_str": (ctypes.c_int, [_P, _cs, _cs]),
+    "gcut_spec_get_param": (ctypes.c_int, [_P, _cs, _pd]),
+    "gcut_spec_check": (ctypes.c_int, [_P]),
+    "gcut_spec_bind": (ctypes.c_int, [_P, _cs, ctypes.POINTER(_Array)]),
+    "gcut_spec_build": (ctypes.c_int, [_P]),
+    "gcut_spec_run": (ctypes.c_int, [_P, _pd]),
+    "gcut_spec_output": (ctypes.c_int, [_P, ctypes.c_int, _cs, ctypes.POINTER(_Array)]),
+    "gcut_spec_stat": (ctypes.c_int, [_P, ctypes.c_int, _pd]),
+    "gcut_spec_set_progress": (ctypes.c_int, [_P, _ffi.PROGRESS_FN, _P]),
+}
+for _name, (_res, _args) in _DECLS.items():
+    _f = getattr(_ffi.lib, _name, None)
+    if _f is not None:
+        _f.restype, _f.argtypes = _res, _args
+
+
+def _s(b):
+    return b.decode("utf-8", "replace") if b else ""
+
+
+def _enc(s):
+    return s.encode("utf-8") if isinstance(s, str) else bytes(s)
+
+
+def _diag_error(status, dg):
+    src, line, col, msg = _s(dg.source), dg.line, dg.col, _s(dg.msg)
+    if line > 0:
+        text = "%s:%d:%d: %s" % (src or "<spec>", line, col, msg)
+    else:
+        text = ("%s: %s" % (src, msg)) if src else msg
+    exc = error_for_status(status, text or _ffi.strerror(status))
+    if isinstance(exc, ParseError) or line > 0:
+        exc.source, exc.line, exc.col = src or None, line or None, col or None
+    return exc
+
+
+class Spec(object):
+    """A parsed and checked .gce spec.  `source` is a file path or the spec text."""
+
+    def __init__(self, source, name=None):
+        h = _P()
+        dg = _Diag()
+        is_file = isinstance(source, (str, os.PathLike)) and "\n" not in str(source) \
+            and os.path.exists(str(source))
+        if is_file:
+            st = fn("gcut_spec_parse_file")(ctypes.byref(h), _enc(os.fspath(source)), None,
+                                            ctypes.byref(dg))
+        else:
+            text = _enc(source)
+            st = fn("gcut_spec_parse")(ctypes.byref(h), text, len(text),
+                                       _enc(name) if name else None, None, ctypes.byref(dg))
+        if st:
+            raise _diag_error(st, dg)
+        self._h = h
+        self.energy = None
+        self.stats = {}
+
+    def close(self):
+        h, self._h = getattr(self, "_h", None), None
+        if h:
+            fn("gcut_spec_free")(h)
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _handle(self):
+        if not self._h:
+            raise ValueError("spec is closed")
+        return self._h
+
+    def _check(self, st, what):
+        if not st:
+            return
+        dgp = fn("gcut_spec_last_diag")(self._h) if _ffi.has("gcut_spec_last_diag") else None
+        if dgp and dgp.contents.line > 0:
+            raise _diag_error(st, dgp.contents)
+        _ffi.raise_for(st, fn("gcut_spec_errmsg"), self._h, what + ": ")
+
+    # ---- description -------------------------------------------------------------
+    @property
+    def description(self):
+        return _s(fn("gcut_spec_description")(self._handle()))
+
+    @property
+    def inputs(self):
+        """[{name, kind, bits, doc}] in declaration order."""
+        out = []
+        for i in range(fn("gcut_spec_input_count")(self._handle())):
+            n, d = _cs(), _cs()
+            k, b = ctypes.c_int(), ctypes.c_int()
+            self._check(fn("gcut_spec_input_info")(self._h, i, ctypes.byref(n), ctypes.byref(k),
+                                                   ctypes.byref(b), ctypes.byref(d)), "input_info")
+            out.append({"name": _s(n.value), "kind": _KIND.get(k.value, k.value),
+                        "bits": b.value, "doc": _s(d.value)})
+        return out
+
+    @property
+    def params(self):
+        """{name: {type, value, lo, hi, default, choices, doc}}."""
+        out = {}
+        for i in range(fn("gcut_spec_param_count")(self._handle())):
+            n, df, ch, doc = _cs(), _cs(), _cs(), _cs()
+            t = ctypes.c_int()
+            v, lo, hi = ctypes.c_double(), ctypes.c_double(), ctypes.c_double()
+            self._check(fn("gcut_spec_param_info")(self._h, i, ctypes.byref(n), ctypes.byref(t),
+                                                   ctypes.byref(v), ctypes.byref(lo),
+                                                   ctypes.byref(hi), ctypes.byref(df),
+                                                   ctypes.byref(ch), ctypes.byref(doc)),
+                        "param_info")
+            out[_s(n.value)] = {"type": _PTYPE.get(t.value, t.value), "value": v.value,
+                                "lo": lo.value, "hi": hi.value, "default": _s(df.value),
+                                "choices": [c for c in _s(ch.value).split("|") if c],
+                                "doc": _s(doc.value)}
+        return out
+
+    @property
+    def outputs(self):
+        out = []
+        for i in range(fn("gcut_spec_output_count")(self._handle())):
+            n, d = _cs(), _cs()
+            self._check(fn("gcut_spec_output_info")(self._h, i, ctypes.byref(n), ctypes.byref(d)),
+                        "output_info")
+            out.append(_s(n.value))
+        return out
+
+    def describe(self):
+        """The text `gcut describe` prints."""
+        need = ctypes.c_size_t(0)
+        fn("gcut_spec_describe")(self._handle(), None, 0, ctypes.byref(need))
+        buf = ctypes.create_string_buffer(max(1, need.value))
+        self._check(fn("gcut_spec_describe")(self._h, buf, len(buf), ctypes.byref(need)),
+                    "describe")
+        return _s(buf.value)
+
+    # ---- parameters / inputs ---------------------------------------------------------
+    def set_param(self, name, value):
+        if isinstance(value, bool):
+            value = "true" if value else "false"
+        if isinstance(value, str):
+            st = fn("gcut_spec_set_param_str")(self._handle(), _enc(name), _enc(value))
+        else:
+            st = fn("gcut_spec_set_param")(self._handle(), _enc(name), float(value))
+        self._check(st, "set_param(%s)" % name)
+
+    def get_param(self, name):
+        v = ctypes.c_double()
+        self._check(fn("gcut_spec_get_param")(self._handle(), _enc(name), ctypes.byref(v)),
+                    "get_param(%s)" % name)
+        return v.value
+
+    def check(self):
+        self._check(fn("gcut_spec_check")(self._handle()), "check")
+
+    def bind(self, name, array):
+        """Bind a numpy array to input `name`: (h, w), (h, w, c) or (d, h, w[, c])."""
+        a = np.asarray(array)
+        kind = None
+        for inp in self.inputs:
+            if inp["name"] == name:
+                kind = inp["kind"]
+        if a.ndim == 2:
+            h, w, d, c = a.shape[0], a.shape[1], 1, 1
+        elif a.ndim == 3 and kind in ("volume", "seeds") and not (kind == "seeds" and a.shape[2] == 1):
+            d, h, w, c = a.shape[0], a.shape[1], a.shape[2], 1
+        elif a.ndim == 3:
+            h, w, c, d = a.shape[0], a.shape[1], a.shape[2], 1
+        elif a.ndim == 4:
+            d, h, w, c = a.shape
+        else:
+            raise ValueError("bind(%s): expected a 2-, 3- or 4-D array, got shape %r"
+                             % (name, a.shape))
+        buf = np.ascontiguousarray(a, dtype=np.float32)
+        arr = _Array(w, h, d, c, buf.ctypes.data_as(ctypes.POINTER(ctypes.c_float)))
+        self._check(fn("gcut_spec_bind")(self._handle(), _enc(name), ctypes.byref(arr)),
+                    "bind(%s)" % name)
+
+    # ---- running ----------------------------------------------------------------------
+    def _output(self, i, name=None):
+        arr = _Array()
+        self._check(fn("gcut_spec_output")(self._h, i, _enc(name) if name else None,
+                                           ctypes.byref(arr)), "output")
+        w, h, d, c = int(arr.w), int(arr.h), int(arr.d), int(arr.c)
+        n = w * h * d * c
+        if n == 0 or not arr.data:
+            return np.zeros((h, w), dtype=np.float32)
+        flat = np.ctypeslib.as_array(arr.data, shape=(n,)).copy()
+        shape = ((d,) if d > 1 else ()) + (h, w) + ((c,) if c > 1 else ())
+        return flat.reshape(shape)
+
+    def run(self, inputs=None, params=None, progress=None):
+        """Bind inputs, set params, optimise; returns {output name: array} plus
+        "label" (the label map as label values).  Energy in self.energy."""
+        for k, v in (params or {}).items():
+            self.set_param(k, v)
+        for k, v in (inputs or {}).items():
+            self.bind(k, v)
+        cb = None
+        if progress is not None:
+            def tramp(ud, cycle, label, energy):
+                try:
+                    return 1 if progress(cycle, label, energy) else 0
+                except Exception:
+                    return 1
+            cb = _ffi.PROGRESS_FN(tramp)
+            self._check(fn("gcut_spec_set_progress")(self._handle(), cb, None), "set_progress")
+        e = ctypes.c_double()
+        try:
+            self._check(fn("gcut_spec_run")(self._handle(), ctypes.byref(e)), "run")
+        finally:
+            if cb is not None:
+                fn("gcut_spec_set_progress")(self._h, _ffi.PROGRESS_FN(), None)
+        self.energy = e.value
+        out = {}
+        for i, name in enumerate(self.outputs):
+            out[name] = self._output(i)
+        out["label"] = self._output(-1)
+        self.stats = {}
+        for k, code in _STATS.items():
+            v = ctypes.c_double()
+            if fn("gcut_spec_stat")(self._h, code, ctypes.byref(v)) == 0:
+                self.stats[k] = v.value
+        return out
