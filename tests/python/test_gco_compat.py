@@ -175,3 +175,32 @@ def test_general_graph_repeated_pairs_are_summed():
     l1 = gg.cut_general_graph(e1, w1, U, P)
     l2 = gg.cut_general_graph(e2, w2, U, P)
     assert gg.general_energy(e1, w1, U, P, l1) == gg.general_energy(e2, w2, U, P, l2)
+
+
+def test_gco_class_like_gco():
+    rng = np.random.default_rng(9)
+    n, L = 30, 3
+    e = np.array([(i, i + 1) for i in range(n - 1)] + [(i, i + 5) for i in range(n - 5)])
+    U = rng.integers(0, 20, (n, L)).astype(np.int32)
+    W = rng.integers(1, 4, len(e)).astype(np.int32)
+    P = ((1 - np.eye(L)) * 4).astype(np.int32)
+    res = []
+    for mod in (gco, gg):
+        g = mod.GCO()
+        g.create_general_graph(n, L)
+        g.set_data_cost(U)
+        g.set_all_neighbors(e[:, 0], e[:, 1], W)
+        g.set_smooth_cost(P)
+        g.init_label_at_site(0, 2)
+        en = g.expansion()
+        lab = g.get_labels()
+        assert en == g.compute_energy() == g.compute_data_energy() + g.compute_smooth_energy()
+        assert g.get_label_at_site(3) == lab[3]
+        res.append((en, lab))
+        with pytest.raises(Exception) as ei:
+            g.set_site_data_cost(n, 0, 1)
+        assert type(ei.value).__name__ == "IndexOutOfBoundError"
+        g.destroy_graph()
+    (e1, l1), (e2, l2) = res
+    assert l1.dtype == l2.dtype and l1.shape == l2.shape
+    assert e2 <= 1.2 * e1

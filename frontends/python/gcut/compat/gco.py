@@ -40,7 +40,7 @@ import numpy as np
 from ..mrf import MRF, grid_offsets
 from ..errors import UnsupportedError
 
-__all__ = ["cut_grid_graph", "cut_grid_graph_simple", "cut_general_graph",
+__all__ = ["GCO", "cut_grid_graph", "cut_grid_graph_simple", "cut_general_graph",
            "get_images_edges_vh", "get_images_edges_diag", "grid_energy", "general_energy",
            "PyGcoError", "ShapeMismatchError", "DataTypeNotSupportedError",
            "IndexOutOfBoundError"]
@@ -210,6 +210,148 @@ def _run(m, n_iter, algorithm):
     opt = "expansion" if algorithm == "expansion" else "swap"
     m.optimize(opt, max_cycles=(None if n_iter is None or n_iter < 0 else int(n_iter)), seed=0)
     return m.get_labels()
+
+
+class GCO(object):
+    """gco-wrapper's low-level GCO class (general graph), same methods and
+    conversions (energy_is_float: unary x 100000, pairwise x 1000, smooth x 100,
+    truncated to int32).  The set_* calls are collected and handed to libgcut's
+    multi-label optimizer when expansion()/swap()/compute_energy() run.
+    set_smooth_cost_function is not supported (a Python callback per pair and
+    label is what gcut avoids): it raises NotImplementedError."""
+
+    def __init__(self):
+        pass
+
+    def create_general_graph(self, num_sites, num_labels, energy_is_float=False):
+        self.nb_sites = np.intc(num_sites)
+        self.nb_labels = np.intc(num_labels)
+        self.energy_is_float = energy_is_float
+        self._unary = np.zeros((int(num_sites), int(num_labels)), dtype=np.intc)
+        self._smooth = (1 - np.eye(int(num_labels))).astype(np.intc)
+        self._s1, self._s2, self._w = [], [], []
+        self._labels = np.zeros(int(num_sites), dtype=np.intc)
+
+    def destroy_graph(self):
+        self._unary = self._s1 = self._s2 = self._w = None
+
+    def _c(self, e, precision):
+        return _conv(e, self.energy_is_float, precision)
+
+    def _convert_energy_back(self, e):
+        return float(e) / _UNARY_FLOAT_PRECISION if self.energy_is_float else e
+
+    def set_data_cost(self, unary):
+        if (self.nb_sites, self.nb_labels) != np.shape(unary):
+            raise ShapeMismatchError("Shape of unary potentials does not match the graph.")
+        self._unary = self._c(unary, _UNARY_FLOAT_PRECISION)
+
+    def set_site_data_cost(self, site, label, e):
+        if site >= self.nb_sites or site < 0 or label < 0 or label >= self.nb_labels:
+            raise IndexOutOfBoundError()
+        self._unary[site, label] = self._c(e, _UNARY_FLOAT_PRECISION)
+
+    def set_neighbor_pair(self, s1, s2, w):
+        if not (0 <= s1 < s2 < self.nb_sites):
+            raise IndexOutOfBoundError()
+        self._s1.append(np.array([s1]))
+        self._s2.append(np.array([s2]))
+        self._w.append(np.atleast_1d(self._c(w, _PAIRWISE_FLOAT_PRECISION)))
+
+    def set_all_neighbors(self, s1, s2, w):
+        s1, s2 = np.asarray(s1), np.asarray(s2)
+        if s1.min() < 0 or s1.max() >= self.nb_sites or s2.min() < 0 or s2.max() >= self.nb_sites:
+            raise IndexOutOfBoundError()
+        self._s1.append(s1.astype(np.intc))
+        self._s2.append(s2.astype(np.intc))
+        self._w.append(np.broadcast_to(self._c(w, _PAIRWISE_FLOAT_PRECISION), s1.shape))
+
+    def set_smooth_cost(self, cost):
+        cost = np.asarray(cost)
+        if cost.shape[0] != cost.shape[1] or (cost != cost.T).any():
+            raise DataTypeNotSupportedError("Cost matrix not square or not symmetric")
+        if cost.shape[0] != self.nb_labels:
+            raise ShapeMismatchError("Cost matrix not of size nb_labels * nb_labels")
+        self._smooth = self._c(cost, _SMOOTH_COST_PRECISION)
+
+    def set_pair_smooth_cost(self, l1, l2, cost):
+        if not (0 <= l1 < self.nb_labels) or not (0 <= l2 < self.nb_labels):
+            raise IndexOutOfBoundError()
+        self._smooth[l1, l2] = self._c(cost, _SMOOTH_COST_PRECISION)
+
+    def set_smooth_cost_function(self, fun):
+        raise NotImplementedError("gcut.compat.gco: smooth cost callbacks are not supported; "
+                                  "pass a table with set_smooth_cost")
+
+    def _mrf(self):
+        m = MRF(int(self.nb_sites), int(self.nb_labels))
+        m.set_data_costs(self._unary.astype(np.float64))
+        _set_smooth(m, self._smooth)
+        if self._s1:
+            s1 = np.concatenate(self._s1)
+            s2 = np.concatenate(self._s2)
+            w = np.concatenate([np.asarray(x).ravel() for x in self._w])
+            keep = s1 < s2                          # what gcoSetAllNeighbors keeps
+            m.add_neighbors(s1[keep], s2[keep], w[keep].astype(np.float64))
+        m.set_labels(self._labels)
+        return m
+
+    def _optimize(self, alg, niters):
+        m = self._mrf()
+        try:
+            e = m.optimize(alg, max_cycles=None if niters is None or niters < 0 else int(niters),
+                           seed=0)
+            self._labels = m.get_labels()
+        finally:
+            m.close()
+        return self._convert_energy_back(int(round(e)))
+
+    def expansion(self, niters=-1):
+        return self._optimize("expansion", niters)
+
+    def swap(self, niters=-1):
+        return self._optimize("swap", niters)
+
+    def expansion_on_alpha(self, label):
+        raise NotImplementedError("gcut.compat.gco: single expansion moves are not exposed")
+
+    def alpha_beta_swap(self, l1, l2):
+        raise NotImplementedError("gcut.compat.gco: single swap moves are not exposed")
+
+    def _energy_parts(self):
+        f = self._labels.astype(np.int64)
+        data = int(self._unary.astype(np.int64)[np.arange(int(self.nb_sites)), f].sum())
+        smooth = 0
+        if self._s1:
+            s1 = np.concatenate(self._s1)
+            s2 = np.concatenate(self._s2)
+            w = np.concatenate([np.asarray(x).ravel() for x in self._w]).astype(np.int64)
+            keep = s1 < s2
+            smooth = int((w[keep] * self._smooth.astype(np.int64)[f[s1[keep]], f[s2[keep]]]).sum())
+        return data, smooth
+
+    def compute_energy(self):
+        d, s_ = self._energy_parts()
+        return self._convert_energy_back(d + s_)
+
+    def compute_data_energy(self):
+        return self._convert_energy_back(self._energy_parts()[0])
+
+    def compute_smooth_energy(self):
+        return self._convert_energy_back(self._energy_parts()[1])
+
+    def get_label_at_site(self, site):
+        if not (0 <= site < self.nb_sites):
+            raise IndexOutOfBoundError()
+        return self._labels[site]
+
+    def get_labels(self):
+        return self._labels.copy()
+
+    def init_label_at_site(self, site, label):
+        if not (0 <= site < self.nb_sites) or not (0 <= label < self.nb_labels):
+            raise IndexOutOfBoundError()
+        self._labels[site] = label
 
 
 def cut_grid_graph(unary_cost, pairwise_cost, cost_v, cost_h, cost_dr=None, cost_dl=None,
