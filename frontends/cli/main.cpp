@@ -32,6 +32,8 @@ const char *const USAGE =
     "  describe SPEC                          list a spec's inputs, parameters, outputs\n"
     "  convert IN OUT [--scale S] [--colormap] copy an image/volume between formats\n"
     "  info FILE                              size, channels and value range of a file\n"
+    "  compare EST TRUTH [--mask M] [--est-scale S] [--truth-scale T]\n"
+    "                                         % of pixels off by more than 1 (Middlebury)\n"
     "  cameras FILE [--project X Y Z]        parse a camera set, print its geometry\n"
     "  help [COMMAND]                         this text, or a command's usage\n"
     "  --version                              gcut and libgcut versions\n"
@@ -45,8 +47,12 @@ struct Cmd {
 
 const Cmd COMMANDS[] = {
     {"maxflow", gcli::cmd_maxflow, &gcli::MAXFLOW_USAGE},
+    {"run", gcli::cmd_run, &gcli::RUN_USAGE},
+    {"check", gcli::cmd_check, &gcli::RUN_USAGE},
+    {"describe", gcli::cmd_describe, &gcli::RUN_USAGE},
     {"convert", gcli::cmd_convert, &gcli::CONVERT_USAGE},
     {"info", gcli::cmd_info, &gcli::CONVERT_USAGE},
+    {"compare", gcli::cmd_compare, &gcli::COMPARE_USAGE},
     {"cameras", gcli::cmd_cameras, &gcli::CAMERAS_USAGE},
 };
 
