@@ -27,6 +27,14 @@ $(BUILD)/tests/test_dimacs_san: tests/core/test_dimacs.c $(CORE_SRC) $(CORE_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(CORE_TEST_SAN) -o $@ tests/core/test_dimacs.c $(CORE_SRC) -lm
 
+$(BUILD)/tests/test_graph_api: tests/core/test_graph_api.c tests/core/testutil.h $(LIB_A) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_CFLAGS) -o $@ tests/core/test_graph_api.c $(LIB_A) $(OPT_LIBS) -lm
+
+$(BUILD)/tests/test_graph_api_san: tests/core/test_graph_api.c $(CORE_SRC) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_SAN) -o $@ tests/core/test_graph_api.c $(CORE_SRC) -lm
+
 # DIMACS fuzz target: corpus replay without libFuzzer (scripts/ci-fuzz.sh fuzzes it).
 $(BUILD)/tests/fuzz_dimacs_replay: tests/fuzz/fuzz_dimacs.c tests/fuzz/regression_driver.c $(LIB_A) $(CORE_HDR)
 	@mkdir -p $(@D)
@@ -36,22 +44,27 @@ $(BUILD)/tests/fuzz_dimacs_replay_san: tests/fuzz/fuzz_dimacs.c tests/fuzz/regre
 	$(CC) $(CORE_TEST_SAN) -o $@ tests/fuzz/fuzz_dimacs.c tests/fuzz/regression_driver.c $(CORE_SRC) -lm
 
 .PHONY: test-core test-core-sanitize
-test-core: $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/fuzz_dimacs_replay $(LIB_SO)
+test-core: $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/fuzz_dimacs_replay \
+           $(BUILD)/tests/test_graph_api $(LIB_SO)
 	$(BUILD)/tests/test_maxflow $(TEST_CORE_N) 1
+	$(BUILD)/tests/test_graph_api
 	$(BUILD)/tests/test_dimacs tests/core/dimacs $(BUILD)/tests/test_dimacs.cut
 	$(BUILD)/tests/fuzz_dimacs_replay tests/fuzz/corpus/fuzz_dimacs
 	scripts/check_symbols.sh $(LIB_LINK)
 
 test-core-sanitize: $(BUILD)/tests/test_maxflow_san $(BUILD)/tests/test_maxflow \
                     $(BUILD)/tests/test_dimacs_san $(BUILD)/tests/test_dimacs \
-                    $(BUILD)/tests/fuzz_dimacs_replay_san
+                    $(BUILD)/tests/fuzz_dimacs_replay_san $(BUILD)/tests/test_graph_api_san \
+                    $(BUILD)/tests/test_graph_api
+	$(BUILD)/tests/test_graph_api_san
+	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_graph_api
 	$(BUILD)/tests/fuzz_dimacs_replay_san tests/fuzz/corpus/fuzz_dimacs
 	$(BUILD)/tests/test_maxflow_san 2000 3
 	$(BUILD)/tests/test_dimacs_san tests/core/dimacs $(BUILD)/tests/test_dimacs_san.cut
 	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_maxflow 300 4
 	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_dimacs tests/core/dimacs $(BUILD)/tests/test_dimacs_vg.cut
 
-ALL_TARGETS += $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/fuzz_dimacs_replay
+ALL_TARGETS += $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/test_graph_api $(BUILD)/tests/fuzz_dimacs_replay
 TEST_TARGETS += test-core
 SANITIZE_TARGETS += test-core-sanitize
 

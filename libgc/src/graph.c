@@ -237,14 +237,14 @@ gcut_status gcut_graph_add_nodes(gcut_graph *g, gcut_index n, gcut_index *first)
     old = g->n_nodes;
     if (n < 0)
         return gcut__fail(g->errmsg, GCUT_EINVAL, "add_nodes: n = %ld < 0", (long)n);
-    if ((double)n > g->max_nodes - (double)old)
-        return gcut__fail(g->errmsg, GCUT_ELIMIT,
-                          "add_nodes: %ld + %ld nodes exceed the node limit %.17g",
-                          (long)old, (long)n, g->max_nodes);
     if (n > GCUT_INDEX_MAX - 2 - old)
         return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
                           "add_nodes: %ld + %ld nodes exceed the index range (%d-bit ids)",
                           (long)old, (long)n, (int)(sizeof(gcut_index) * 8));
+    if ((double)n > g->max_nodes - (double)old)
+        return gcut__fail(g->errmsg, GCUT_ELIMIT,
+                          "add_nodes: %ld + %ld nodes exceed the node limit %.17g",
+                          (long)old, (long)n, g->max_nodes);
     st = grow_array(g, (void **)&g->nodes, &g->node_cap, old + n + 1, GCUT_INDEX_MAX,
                     sizeof(gcut__node), "add_nodes");
     if (st != GCUT_OK) return st;
