@@ -88,6 +88,8 @@ typedef struct gcut_array {
 #define GCUT_SPEC_STAT_SITES            5
 #define GCUT_SPEC_STAT_CYCLES           6
 #define GCUT_SPEC_STAT_SMOOTH_KIND      7 /* GCUT_V_* chosen for the smooth term      */
+#define GCUT_SPEC_STAT_GLOBAL_MIN       8 /* 1 if the optimizer finds the global minimum
+                                             (binary model, exact), 0 (expansion/swap) */
 
 /* ---- parse ------------------------------------------------------------------
  * text[0..len) need not be NUL-terminated; name is used in messages (may be NULL:

@@ -968,6 +968,9 @@ GCUT_API gcut_status gcut_spec_stat(const gcut_spec *s, int stat, double *value)
     case GCUT_SPEC_STAT_SITES: *value = (double)s->n_sites; break;
     case GCUT_SPEC_STAT_CYCLES: *value = s->cycles; break;
     case GCUT_SPEC_STAT_SMOOTH_KIND: *value = s->vkind; break;
+    case GCUT_SPEC_STAT_GLOBAL_MIN:
+        *value = s->model == MODEL_BINARY || s->optimizer == GCUT_OPT_EXACT;
+        break;
     default: return GCUT_EINVAL;
     }
     return GCUT_OK;

@@ -1402,16 +1402,14 @@ gcut_status gcut__check_term(gcut_spec *s, const gcut__sx *e, int ctx)
 
 int gcut__spec_offsets(int connectivity, int *offs)
 {
-    int dx, dy, dz, n = 0, lim, three = connectivity == 6 || connectivity == 18 || connectivity == 26;
-    lim = connectivity == 4 || connectivity == 6 ? 1 : connectivity == 8 || connectivity == 18 ? 2 : 3;
-    for (dz = 0; dz <= (three ? 1 : 0); dz++)
-        for (dy = -1; dy <= 1; dy++)
-            for (dx = -1; dx <= 1; dx++) {
-                int fwd = dz > 0 || (dz == 0 && (dy > 0 || (dy == 0 && dx > 0)));
-                if (!fwd || dx * dx + dy * dy + dz * dz > lim) continue;
-                if (offs) { offs[3 * n] = dx; offs[3 * n + 1] = dy; offs[3 * n + 2] = dz; }
-                n++;
-            }
+    /* the order documented for gcut_grid_offsets (gcut_mrf.h) */
+    static const int o[] = {1, 0, 0, 0, 1, 0, 1, 1, 0, -1, 1, 0};
+    static const int o3[] = {1, 0, 0, 0, 1, 0, 0, 0, 1,
+                             1, 1, 0, -1, 1, 0, 1, 0, 1, -1, 0, 1, 0, 1, 1, 0, -1, 1,
+                             1, 1, 1, -1, 1, 1, 1, -1, 1, -1, -1, 1};
+    int n = connectivity == 4 ? 2 : connectivity == 8 ? 4 : connectivity == 6 ? 3 :
+            connectivity == 18 ? 9 : connectivity == 26 ? 13 : 0;
+    if (offs && n) memcpy(offs, connectivity == 4 || connectivity == 8 ? o : o3, (size_t)n * 3 * sizeof(int));
     return n;
 }
 

@@ -228,9 +228,9 @@ static int next(parser *P)
         }
         if (op == 0) {
             char buf[8];
-            if (c >= 33 && c < 127) gcut__format(buf, sizeof buf, "'%c'", c);
-            else gcut__format(buf, sizeof buf, "\\x%d", c);
-            return perr(P, t->line, t->col, GCUT_EPARSE, "unexpected character %s", buf);
+            if (c >= 33 && c < 127) gcut__format(buf, sizeof buf, "character '%c'", c);
+            else gcut__format(buf, sizeof buf, "byte %d", c);
+            return perr(P, t->line, t->col, GCUT_EPARSE, "unexpected %s", buf);
         }
         advance(P);
         if (two) advance(P);
@@ -576,6 +576,17 @@ static int st_input(parser *P)
     return 0;
 }
 
+static int range_bound(const gcut__sx *e, double *v)
+{
+    int neg = 0;
+    if (e->kind == SX_UN && e->op == '-') { neg = 1; e = e->kid[0]; }
+    if (e->kind == SX_NUM) *v = e->num;
+    else if (e->kind == SX_NAME && strcmp(e->name, "inf") == 0) *v = GCUT_INF;
+    else return -1;
+    if (neg) *v = -*v;
+    return 0;
+}
+
 static int st_param(parser *P)
 {
     gcut_spec *s = P->s;
@@ -650,7 +661,6 @@ static int st_param(parser *P)
             double v;
             next(P);
             if (expect_op(P, '[', "'['")) return -1;
-            if (P->t.kind != T_NUM && !is_op(P, '-')) return expected(P, "number");
             {
                 gcut__sx *lo = expr(P), *hi;
                 if (lo == NULL) return -1;
@@ -658,12 +668,10 @@ static int st_param(parser *P)
                 hi = expr(P);
                 if (hi == NULL) return -1;
                 if (expect_op(P, ']', "']'")) return -1;
-                if (lo->kind != SX_NUM && !(lo->kind == SX_NAME && strcmp(lo->name, "inf") == 0))
-                    return perr(P, lo->line, lo->col, GCUT_EPARSE, "range bounds must be numbers%s", "");
-                if (hi->kind != SX_NUM && !(hi->kind == SX_NAME && strcmp(hi->name, "inf") == 0))
-                    return perr(P, hi->line, hi->col, GCUT_EPARSE, "range bounds must be numbers%s", "");
-                pa->lo = lo->kind == SX_NUM ? lo->num : GCUT_INF;
-                pa->hi = hi->kind == SX_NUM ? hi->num : GCUT_INF;
+                if (range_bound(lo, &pa->lo))
+                    return perr(P, lo->line, lo->col, GCUT_EPARSE, "range bounds must be numbers or inf%s", "");
+                if (range_bound(hi, &pa->hi))
+                    return perr(P, hi->line, hi->col, GCUT_EPARSE, "range bounds must be numbers or inf%s", "");
                 if (!(pa->lo <= pa->hi))
                     return perr(P, lo->line, lo->col, GCUT_EPARSE, "empty range%s", "");
                 pa->has_range = 1;

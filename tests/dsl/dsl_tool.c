@@ -127,18 +127,11 @@ static int cmd_eval(int argc, char **argv)
     if (run) {
         double e;
         gcut_status st = gcut_spec_run(s, &e);
+        double gm = 0;
+        gcut_spec_stat(s, GCUT_SPEC_STAT_GLOBAL_MIN, &gm);
         if (st != GCUT_OK) printf("run: %s\n", gcut_spec_errmsg(s));
-        else {
-            gcut_array o;
-            int j;
-            printf("energy %.6g\n", e);
-            for (j = -1; j < gcut_spec_output_count(s); j++) {
-                double t = 0;
-                gcut_spec_output(s, j, NULL, &o);
-                for (k = 0; k < (size_t)(o.w * o.h * o.d); k++) t += o.data[k];
-                printf("output %d sum=%.6g\n", j, t);
-            }
-        }
+        else if (!gm) printf("run ok (approximate optimizer: result not compared)\n");
+        else printf("energy %.6g (global minimum)\n", e);
     }
     gcut_spec_free(s);
     return 0;

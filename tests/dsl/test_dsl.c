@@ -1,0 +1,410 @@
+/*
+ * test_dsl.c -- unit tests of the .gce language with independent oracles:
+ *  - costs evaluated through the DSL == the same formulas written in plain C here
+ *    (BT with 2 and 4 neighbours, abs/squared differences, indexing, bilinear,
+ *    channel reductions, if, hist, avg, weights towards q, dist, fix, outputs);
+ *  - the binary model and the exact optimizer == brute force over all labelings,
+ *    with the energy recomputed here from the formulas (not from the library);
+ *  - parameters, binding and build errors name what is wrong;
+ *  - an allocation-failure loop: every k-th allocation failing gives GCUT_ENOMEM
+ *    (or success) and leaks nothing.
+ * Usage: test_dsl [seed]
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include "gcut.h"
+
+static int fails = 0;
+#define CHECK(c, ...) do { if (!(c)) { fails++; printf("FAIL %s:%d: ", __FILE__, __LINE__); \
+    printf(__VA_ARGS__); printf("\n"); } } while (0)
+
+static unsigned rs = 1;
+static double urand(void) { rs = rs * 1664525u + 1013904223u; return (rs >> 8) / 16777216.0; }
+
+typedef struct { int W, H, C; float *v; } img;
+
+static img mkimg(int W, int H, int C)
+{
+    img m;
+    int i;
+    m.W = W; m.H = H; m.C = C;
+    m.v = (float *)malloc(sizeof(float) * W * H * C);
+    for (i = 0; i < W * H * C; i++) m.v[i] = (float)floor(urand() * 256);
+    return m;
+}
+static float px(const img *m, int x, int y, int c)
+{
+    x = x < 0 ? 0 : x >= m->W ? m->W - 1 : x;
+    y = y < 0 ? 0 : y >= m->H ? m->H - 1 : y;
+    return m->v[(y * m->W + x) * m->C + c];
+}
+
+static gcut_spec *parse(const char *text)
+{
+    gcut_spec *s = NULL;
+    gcut_diag d;
+    gcut_status st = gcut_spec_parse(&s, text, strlen(text), "test.gce", NULL, &d);
+    if (st != GCUT_OK) printf("parse: %s:%d:%d: %s\n", d.source, d.line, d.col, d.msg);
+    return s;
+}
+
+static int bind(gcut_spec *s, const char *name, const img *m)
+{
+    gcut_array a;
+    a.w = m->W; a.h = m->H; a.d = 1; a.c = m->C; a.data = m->v;
+    return gcut_spec_bind(s, name, &a);
+}
+
+/* ---- BT oracle: intervals from 2 or 4 neighbours, min of the two one-sided terms */
+static void interval(const img *m, int x, int y, int c, int nb, float *lo, float *hi)
+{
+    float v = px(m, x, y, c), t;
+    int k, dx[4] = {-1, 1, 0, 0}, dy[4] = {0, 0, -1, 1};
+    *lo = *hi = v;
+    for (k = 0; k < nb; k++) {
+        int xx = x + dx[k], yy = y + dy[k];
+        if (xx < 0 || xx >= m->W || yy < 0 || yy >= m->H) continue;
+        t = 0.5f * (v + px(m, xx, yy, c));
+        if (t < *lo) *lo = t;
+        if (t > *hi) *hi = t;
+    }
+}
+static float bt1(const img *A, const img *B, int x, int y, int xs, int c, int nb)
+{
+    float alo, ahi, blo, bhi, a = px(A, x, y, c), b, d1, d2;
+    xs = xs < 0 ? 0 : xs >= B->W ? B->W - 1 : xs;
+    b = px(B, xs, y, c);
+    interval(A, x, y, c, nb, &alo, &ahi);
+    interval(B, xs, y, c, nb, &blo, &bhi);
+    d1 = a - bhi; if (blo - a > d1) d1 = blo - a; if (d1 < 0) d1 = 0;
+    d2 = b - ahi; if (alo - b > d2) d2 = alo - b; if (d2 < 0) d2 = 0;
+    return d1 < d2 ? d1 : d2;
+}
+
+static void test_costs(void)
+{
+    const char *spec =
+        "input left : rgb\ninput right : rgb\ninput g : gray\n"
+        "param n : int = 5 in [2, 10]\nparam t : real = 12\n"
+        "labels 0 .. n - 1\n"
+        "let d = label\n"
+        "data = min(mean(bt(left, right, -d)), t) + 0.5 * maxc(bt(left, right, -d, 2)) "
+        "+ 0.25 * sum(abs(left - right[x - d, y])) + 0.01 * sq(g - label * 10) "
+        "+ if(g > 128, 1, 0) * bilinear(g, x + 0.25 * label, y + 0.5) / 100 + minc(left) / 1000\n"
+        "weight = if(maxc(abs(left[p] - left[q])) < 40, 3, 1) * exp(-sqdiff(g[p], g[q]) / 5000) / dist\n"
+        "neighbours 8\n"
+        "output o = label * 3 + g / 256\n";
+    gcut_spec *s = parse(spec);
+    img L = mkimg(9, 7, 3), R = mkimg(9, 7, 3), G = mkimg(9, 7, 1);
+    const float *c;
+    const double *w;
+    size_t n, nw;
+    int nl, no, x, y, l, k, offs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
+    double maxd = 0, maxw = 0;
+    CHECK(s != NULL, "parse");
+    if (s == NULL) return;
+    CHECK(bind(s, "left", &L) == GCUT_OK, "bind left");
+    CHECK(bind(s, "right", &R) == GCUT_OK, "bind right");
+    CHECK(bind(s, "g", &G) == GCUT_OK, "bind g");
+    CHECK(gcut_spec_build(s) == GCUT_OK, "build: %s", gcut_spec_errmsg(s));
+    if (gcut_spec_data_costs(s, &c, &n, &nl) != GCUT_OK) { gcut_spec_free(s); return; }
+    CHECK(nl == 5 && n == (size_t)9 * 7 * 5, "cost volume size");
+    for (y = 0; y < 7; y++)
+        for (x = 0; x < 9; x++)
+            for (l = 0; l < nl; l++) {
+                double e = 0, m4 = 0, mx2 = 0, sa = 0, gv = px(&G, x, y, 0), bil, mn;
+                int ch;
+                for (ch = 0; ch < 3; ch++) {
+                    float b2 = bt1(&L, &R, x, y, x - l, ch, 2);
+                    m4 += bt1(&L, &R, x, y, x - l, ch, 4) / 3.0;
+                    if (b2 > mx2) mx2 = b2;
+                    sa += fabs(px(&L, x, y, ch) - px(&R, x - l, y, ch));
+                }
+                {
+                    double fx = x + 0.25 * l, fy = y + 0.5, ax, ay;
+                    int x0, y0, x1, y1;
+                    if (fx > 8) fx = 8;
+                    if (fy > 6) fy = 6;
+                    x0 = (int)floor(fx); y0 = (int)floor(fy); ax = fx - x0; ay = fy - y0;
+                    x1 = x0 + 1 < 9 ? x0 + 1 : x0; y1 = y0 + 1 < 7 ? y0 + 1 : y0;
+                    bil = (1 - ay) * ((1 - ax) * px(&G, x0, y0, 0) + ax * px(&G, x1, y0, 0)) +
+                          ay * ((1 - ax) * px(&G, x0, y1, 0) + ax * px(&G, x1, y1, 0));
+                }
+                mn = px(&L, x, y, 0);
+                if (px(&L, x, y, 1) < mn) mn = px(&L, x, y, 1);
+                if (px(&L, x, y, 2) < mn) mn = px(&L, x, y, 2);
+                e = (m4 < 12 ? m4 : 12) + 0.5 * mx2 + 0.25 * sa + 0.01 * (gv - l * 10) * (gv - l * 10) +
+                    (gv > 128 ? bil / 100 : 0) + mn / 1000;
+                e = fabs(e - c[(y * 9 + x) * nl + l]) / (1 + fabs(e));
+                if (e > maxd) maxd = e;
+            }
+    CHECK(maxd < 1e-5, "data costs differ from the oracle by %g (relative)", maxd);
+    gcut_spec_weights(s, &w, &nw, &no);
+    CHECK(no == 4 && nw == (size_t)4 * 63, "weights size %d %lu", no, (unsigned long)nw);
+    for (k = 0; k < no && k < 4; k++)
+        for (y = 0; y < 7; y++)
+            for (x = 0; x < 9; x++) {
+                int qx = x + offs[k][0], qy = y + offs[k][1], ch;
+                double e = 0, mx = 0, dg;
+                if (qx >= 0 && qx < 9 && qy < 7) {
+                    for (ch = 0; ch < 3; ch++) {
+                        double t = fabs(px(&L, x, y, ch) - px(&L, qx, qy, ch));
+                        if (t > mx) mx = t;
+                    }
+                    dg = px(&G, x, y, 0) - px(&G, qx, qy, 0);
+                    e = (mx < 40 ? 3 : 1) * exp(-dg * dg / 5000) /
+                        sqrt((double)(offs[k][0] * offs[k][0] + offs[k][1] * offs[k][1]));
+                }
+                e = fabs(e - w[k * 63 + y * 9 + x]);
+                if (e > maxw) maxw = e;
+            }
+    CHECK(maxw < 1e-5, "weights differ from the oracle by %g", maxw);
+    gcut_spec_free(s);
+    free(L.v); free(R.v); free(G.v);
+}
+
+static void test_globals(void)
+{
+    const char *spec =
+        "input im : gray\ninput seeds : seeds\n"
+        "param m : real = avg(im) \"mean\"\n"
+        "model binary\n"
+        "data = if(label == 1, -log(hist(im, seeds == 255, 4)), abs(im - m))\n"
+        "fix 0 where seeds == 0\n";
+    gcut_spec *s = parse(spec);
+    img I = mkimg(8, 6, 1), S = mkimg(8, 6, 1);
+    const float *c;
+    size_t n;
+    int L, i, cnt[4] = {0, 0, 0, 0}, tot = 0;
+    double mean = 0, v, maxd = 0;
+    CHECK(s != NULL, "parse globals");
+    if (s == NULL) return;
+    for (i = 0; i < 48; i++) S.v[i] = (float)(i % 5 == 0 ? 255 : i % 7 == 0 ? 0 : 3);
+    for (i = 0; i < 48; i++) mean += I.v[i] / 48.0;
+    for (i = 0; i < 48; i++) if (S.v[i] == 255) { cnt[(int)(I.v[i] * 4 / 256)]++; tot++; }
+    bind(s, "im", &I);
+    bind(s, "seeds", &S);
+    CHECK(gcut_spec_build(s) == GCUT_OK, "build: %s", gcut_spec_errmsg(s));
+    gcut_spec_get_param(s, "m", &v);
+    CHECK(fabs(v - mean) < 1e-3, "avg %g vs %g", v, mean);
+    gcut_spec_data_costs(s, &c, &n, &L);
+    for (i = 0; i < 48; i++) {
+        double p = (cnt[(int)(I.v[i] * 4 / 256)] + 1.0) / (tot + 4.0);
+        double e1 = -log(p), e0 = fabs(I.v[i] - mean);
+        if (fabs(c[2 * i + 1] - e1) > maxd) maxd = fabs(c[2 * i + 1] - e1);
+        if (fabs(c[2 * i] - e0) > 1e-3 * (1 + e0)) maxd = 1;
+    }
+    CHECK(maxd < 1e-4, "hist/avg costs differ by %g", maxd);
+    gcut_spec_free(s);
+    free(I.v); free(S.v);
+}
+
+/* brute force over all labelings of a W x H grid with L labels, 4-neighbourhood */
+static double brute(int W, int H, int L, const double *D, const double *V, const double *wx,
+                    const double *wy, const int *fixed)
+{
+    int n = W * H, i, f[16];
+    double best = HUGE_VAL;
+    long total = 1, k;
+    for (i = 0; i < n; i++) total *= L;
+    for (k = 0; k < total; k++) {
+        long t = k;
+        double e = 0;
+        int x, y, ok = 1;
+        for (i = 0; i < n; i++) { f[i] = (int)(t % L); t /= L; if (fixed && fixed[i] >= 0 && f[i] != fixed[i]) ok = 0; }
+        if (!ok) continue;
+        for (i = 0; i < n; i++) e += D[i * L + f[i]];
+        for (y = 0; y < H; y++)
+            for (x = 0; x < W; x++) {
+                if (x + 1 < W) e += wx[y * W + x] * V[f[y * W + x] * L + f[y * W + x + 1]];
+                if (y + 1 < H) e += wy[y * W + x] * V[f[y * W + x] * L + f[(y + 1) * W + x]];
+            }
+        if (e < best) best = e;
+    }
+    return best;
+}
+
+static void test_binary_brute(void)
+{
+    int trial;
+    for (trial = 0; trial < 20; trial++) {
+        const char *spec =
+            "input im : gray\ninput seeds : seeds\nparam lam : real = 0.03\n"
+            "model binary\n"
+            "data = if(label == 1, abs(im - 200) * lam, abs(im - 60) * lam)\n"
+            "smooth = a != b\n"
+            "weight = exp(-sq(im[p] - im[q]) / 3000)\n"
+            "fix 1 where seeds == 255\nfix 0 where seeds == 0\n"
+            "output m = label * 255\n";
+        gcut_spec *s = parse(spec);
+        img I = mkimg(4, 3, 1), S = mkimg(4, 3, 1);
+        double D[24], V[4] = {0, 1, 1, 0}, wx[12], wy[12], e, b;
+        int fixed[12], i, x, y;
+        if (s == NULL) { CHECK(0, "parse"); return; }
+        for (i = 0; i < 12; i++) {
+            S.v[i] = (float)(urand() < 0.15 ? 255 : urand() < 0.15 ? 0 : 7);
+            fixed[i] = S.v[i] == 255 ? 1 : S.v[i] == 0 ? 0 : -1;
+            D[2 * i] = fabs(I.v[i] - 60) * 0.03; D[2 * i + 1] = fabs(I.v[i] - 200) * 0.03;
+        }
+        for (y = 0; y < 3; y++)
+            for (x = 0; x < 4; x++) {
+                float v = I.v[y * 4 + x];
+                wx[y * 4 + x] = x + 1 < 4 ? exp(-(v - I.v[y * 4 + x + 1]) * (v - I.v[y * 4 + x + 1]) / 3000.0) : 0;
+                wy[y * 4 + x] = y + 1 < 3 ? exp(-(v - I.v[(y + 1) * 4 + x]) * (v - I.v[(y + 1) * 4 + x]) / 3000.0) : 0;
+            }
+        bind(s, "im", &I);
+        bind(s, "seeds", &S);
+        if (gcut_spec_run(s, &e) != GCUT_OK) { CHECK(0, "run: %s", gcut_spec_errmsg(s)); gcut_spec_free(s); return; }
+        b = brute(4, 3, 2, D, V, wx, wy, fixed);
+        CHECK(fabs(e - b) < 1e-4 * (1 + b), "binary: energy %g, brute force %g (trial %d)", e, b, trial);
+        {
+            gcut_array o;
+            CHECK(gcut_spec_output(s, 0, NULL, &o) == GCUT_OK, "output");
+            for (i = 0; i < 12; i++)
+                if (fixed[i] >= 0) CHECK(o.data[i] == fixed[i] * 255, "seed %d not kept", i);
+        }
+        gcut_spec_free(s);
+        free(I.v); free(S.v);
+    }
+}
+
+static void test_exact_brute(void)
+{
+    int trial;
+    for (trial = 0; trial < 6; trial++) {
+        const char *spec =
+            "input im : gray\nparam lam : real = 0.7\n"
+            "labels 0 .. 255 step 85\n"
+            "data = abs(im - label) / 10\n"
+            "smooth = lam * abs(a - b) / 85\n"
+            "weight = 1 + (x % 2)\n"
+            "optimize exact\n";
+        gcut_spec *s = parse(spec);
+        img I = mkimg(3, 3, 1);
+        double D[36], V[16], wx[9], wy[9], e, b;
+        int i, j, x, y;
+        if (s == NULL) { CHECK(0, "parse"); return; }
+        for (i = 0; i < 9; i++) for (j = 0; j < 4; j++) D[i * 4 + j] = fabs(I.v[i] - 85.0 * j) / 10;
+        for (i = 0; i < 4; i++) for (j = 0; j < 4; j++) V[i * 4 + j] = 0.7 * abs(i - j);
+        for (y = 0; y < 3; y++) for (x = 0; x < 3; x++) {
+            wx[y * 3 + x] = x + 1 < 3 ? 1 + x % 2 : 0;
+            wy[y * 3 + x] = y + 1 < 3 ? 1 + x % 2 : 0;
+        }
+        bind(s, "im", &I);
+        if (gcut_spec_run(s, &e) != GCUT_OK) { CHECK(0, "run: %s", gcut_spec_errmsg(s)); gcut_spec_free(s); return; }
+        b = brute(3, 3, 4, D, V, wx, wy, NULL);
+        CHECK(fabs(e - b) < 1e-4 * (1 + b), "exact: energy %g, brute force %g", e, b);
+        gcut_spec_free(s);
+        free(I.v);
+    }
+}
+
+static void test_errors(void)
+{
+    gcut_spec *s = parse("input ia : rgb\ninput ib : rgb\nparam n : int = 4 in [2, 8]\n"
+                         "labels 0 .. n - 1\ndata = mean(abs(ia - ib)) * label\n");
+    img A = mkimg(5, 4, 3), B = mkimg(6, 4, 3), G = mkimg(5, 4, 1);
+    if (s == NULL) { CHECK(0, "parse"); return; }
+    CHECK(gcut_spec_set_param(s, "m", 3) == GCUT_EINVAL &&
+          strstr(gcut_spec_errmsg(s), "unknown parameter 'm'") != NULL, "unknown param: %s", gcut_spec_errmsg(s));
+    CHECK(gcut_spec_set_param(s, "n", 9) == GCUT_ERANGE &&
+          strstr(gcut_spec_errmsg(s), "'n' = 9 is outside [2, 8]") != NULL, "range: %s", gcut_spec_errmsg(s));
+    CHECK(gcut_spec_set_param(s, "n", 2.5) == GCUT_ERANGE &&
+          strstr(gcut_spec_errmsg(s), "not an integer") != NULL, "int: %s", gcut_spec_errmsg(s));
+    CHECK(gcut_spec_set_param_str(s, "n", "abc") == GCUT_ERANGE &&
+          strstr(gcut_spec_errmsg(s), "'abc' is not a number") != NULL, "num: %s", gcut_spec_errmsg(s));
+    CHECK(gcut_spec_set_param_str(s, "n", "6") == GCUT_OK, "set n");
+    CHECK(bind(s, "ia", &G) == GCUT_EINVAL && strstr(gcut_spec_errmsg(s), "input 'ia' is rgb") != NULL,
+          "channels: %s", gcut_spec_errmsg(s));
+    CHECK(bind(s, "c", &A) == GCUT_EINVAL && strstr(gcut_spec_errmsg(s), "unknown input 'c'") != NULL,
+          "unknown input: %s", gcut_spec_errmsg(s));
+    CHECK(bind(s, "ia", &A) == GCUT_OK, "bind a");
+    CHECK(gcut_spec_build(s) == GCUT_EMISUSE && strstr(gcut_spec_errmsg(s), "input 'ib' is not bound") != NULL,
+          "unbound: %s", gcut_spec_errmsg(s));
+    CHECK(bind(s, "ib", &B) == GCUT_EINVAL &&
+          strstr(gcut_spec_errmsg(s), "input 'ib' is 6x4x1 but 'ia' is 5x4x1") != NULL, "size: %s", gcut_spec_errmsg(s));
+    gcut_spec_free(s);
+    free(A.v); free(B.v); free(G.v);
+}
+
+/* ---- allocation failures ---------------------------------------------------------- */
+typedef struct { long count, fail_at; size_t live; } fa_t;
+static void *fa_alloc(void *ud, size_t n)
+{
+    fa_t *f = (fa_t *)ud;
+    void *p;
+    if (f->count++ == f->fail_at) return NULL;
+    p = malloc(n);
+    if (p) f->live += n;
+    return p;
+}
+static void *fa_realloc(void *ud, void *p, size_t o, size_t n)
+{
+    fa_t *f = (fa_t *)ud;
+    void *q;
+    if (f->count++ == f->fail_at) return NULL;
+    q = realloc(p, n);
+    if (q) f->live = f->live - o + n;
+    return q;
+}
+static void fa_free(void *ud, void *p, size_t n)
+{
+    fa_t *f = (fa_t *)ud;
+    if (p) { f->live -= n; free(p); }
+}
+
+static void test_oom(void)
+{
+    const char *spec =
+        "input im : rgb\ninput seeds : seeds\nparam s : real = sqrt(avg(sum(sq(im - im[x + 1, y]))))\n"
+        "model binary\nneighbours 8\n"
+        "data = if(label == 1, -log(hist(im, seeds == 255, 8)), -log(hist(im, seeds == 0, 8)))\n"
+        "weight = exp(-sum(sq(im[p] - im[q])) / (2 * s^2 + 1)) / dist\n"
+        "fix 1 where seeds == 255\nfix 0 where seeds == 0\noutput m = label * 255\n";
+    img I = mkimg(6, 5, 3), S = mkimg(6, 5, 1);
+    long k;
+    int i, done = 0;
+    for (i = 0; i < 30; i++) S.v[i] = (float)(i % 6 == 0 ? 0 : i % 6 == 5 ? 255 : 3);
+    for (k = 0; k < 2000 && !done; k++) {
+        fa_t f;
+        gcut_allocator a;
+        gcut_spec *s = NULL;
+        gcut_diag d;
+        gcut_status st;
+        gcut_array arr;
+        double e;
+        f.count = 0; f.fail_at = k; f.live = 0;
+        a.alloc = fa_alloc; a.realloc = fa_realloc; a.free = fa_free; a.ud = &f;
+        st = gcut_spec_parse(&s, spec, strlen(spec), "oom.gce", &a, &d);
+        if (st == GCUT_OK) {
+            arr.w = 6; arr.h = 5; arr.d = 1; arr.c = 3; arr.data = I.v;
+            st = gcut_spec_bind(s, "im", &arr);
+            arr.c = 1; arr.data = S.v;
+            if (st == GCUT_OK) st = gcut_spec_bind(s, "seeds", &arr);
+            if (st == GCUT_OK) st = gcut_spec_run(s, &e);
+            if (st == GCUT_OK) done = 1;
+            gcut_spec_free(s);
+        }
+        CHECK(st == GCUT_OK || st == GCUT_ENOMEM, "allocation %ld failing gives status %d (%s)", k, st, d.msg);
+        CHECK(f.live == 0, "allocation %ld failing leaks %lu bytes", k, (unsigned long)f.live);
+    }
+    CHECK(done, "the OOM loop never succeeded");
+    free(I.v); free(S.v);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc > 1) rs = (unsigned)atoi(argv[1]);
+    printf("test_dsl seed %u\n", rs);
+    test_costs();
+    test_globals();
+    test_errors();
+    test_binary_brute();
+    test_exact_brute();
+    test_oom();
+    if (fails) { printf("test_dsl: %d failure(s)\n", fails); return 1; }
+    printf("test_dsl: all passed\n");
+    return 0;
+}
