@@ -77,11 +77,28 @@ $(BUILD)/tests/stream_decode_fuzz: tests/stream/fuzz_stream_decode.c tests/strea
 
 ALL_TARGETS += $(STREAM_GEN_STAMP) $(BUILD)/bin/gcut-stream
 
-STREAM_TEST_BINS := $(BUILD)/bin/gcut-stream $(BUILD)/tests/stream_c_subscriber $(BUILD)/tests/stream_direct
+STREAM_TEST_BINS := $(BUILD)/bin/gcut-stream $(BUILD)/tests/stream_c_subscriber \
+                    $(BUILD)/tests/stream_direct $(BUILD)/tests/stream_decode_fuzz
 
-.PHONY: test-stream
+.PHONY: test-stream stream-sanitize
 test-stream: $(STREAM_TEST_BINS)
+	@$(BUILD)/tests/stream_decode_fuzz 200000
 	@BUILD=$(BUILD) PYTHON=$(PYTHON) tests/stream/run_tests.sh
+
+# ASan+UBSan on the decoders (mutations), valgrind on gcut-stream fed every
+# kind of bad input from a file:// log.
+$(BUILD)/tests/stream_decode_fuzz_asan: tests/stream/fuzz_stream_decode.c tests/stream/decode_driver.c \
+                                        frontends/stream/msg_decode.c $(STREAM_GEN_STAMP)
+	@mkdir -p $(@D)
+	$(CC) -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -Ifrontends/stream \
+	    -I$(STREAM_GEN)/c -o $@ tests/stream/fuzz_stream_decode.c tests/stream/decode_driver.c \
+	    frontends/stream/msg_decode.c $(STREAM_GEN)/c/*.c -llcm -lm
+
+stream-sanitize: $(BUILD)/tests/stream_decode_fuzz_asan $(STREAM_TEST_BINS)
+	@$(BUILD)/tests/stream_decode_fuzz_asan 100000
+	@BUILD=$(BUILD) PYTHON=$(PYTHON) tests/stream/valgrind.sh
+
+SANITIZE_TARGETS += stream-sanitize
 
 $(BUILD)/tests/stream_direct: tests/stream/direct.cpp $(BUILD)/obj/stream/compute.o $(LIB_A)
 	@mkdir -p $(@D)

@@ -336,10 +336,10 @@ public:
         bool warmed = false, hybrid = false;
         const double *vals = nullptr;
         int nl = 0;
-        if (warm && warm_run(e, err, warmed)) {
-            hybrid = true;   // labels_ holds the result
+        if (warm && warm_ok_ == 1 && prev_.size() == (size_t)images[0].cols * images[0].rows) {
+            if (!warm_run(e, err)) return false;
+            hybrid = warmed = true;   // labels_ holds the result
         } else {
-            if (!err.empty()) return false;
             if (gcut_spec_run(s_, &e) != GCUT_OK) {
                 err = gcut_spec_errmsg(s_);
                 return false;
@@ -373,6 +373,7 @@ public:
                 labels_[p] = k;
             }
         }
+        if (warm && warm_ok_ == 0 && !hybrid) verify_warm(e);
         prev_ = labels_;
         out.width = w;
         out.height = h;
@@ -430,60 +431,119 @@ private:
         }
     }
 
-    // Warm-started expansion with the spec's costs; false (err empty) when the
-    // spec's model does not allow it (then the caller runs the spec cold).
-    bool warm_run(double &e, std::string &err, bool &warmed)
+    // The spec's model as a gcut_mrf (its own data costs and edge weights, Potts
+    // V = [a != b]); false + notice when the spec's term is not of that form.
+    bool make_mrf(std::string &why)
     {
 #ifdef GCS_HAVE_MRF
         double kind = 0;
-        if (gcut_spec_build(s_) != GCUT_OK) {
-            err = gcut_spec_errmsg(s_);
+        if (gcut_spec_stat(s_, GCUT_SPEC_STAT_SMOOTH_KIND, &kind) != GCUT_OK ||
+            (int)kind != GCUT_V_POTTS) {
+            why = "its smooth term is not Potts";
             return false;
         }
-        if (gcut_spec_stat(s_, GCUT_SPEC_STAT_SMOOTH_KIND, &kind) != GCUT_OK ||
-            (int)kind != GCUT_V_POTTS)
-            return false;
         const float *d = nullptr;
         const double *w = nullptr;
         size_t nd = 0, nw = 0;
         int nl = 0, no = 0;
         if (gcut_spec_data_costs(s_, &d, &nd, &nl) != GCUT_OK ||
-            gcut_spec_weights(s_, &w, &nw, &no) != GCUT_OK || nl <= 0) {
-            err = gcut_spec_errmsg(s_);
+            gcut_spec_weights(s_, &w, &nw, &no) != GCUT_OK || nl <= 0 || width_ <= 0) {
+            why = gcut_spec_errmsg(s_);
             return false;
         }
         const size_t n = nd / (size_t)nl;
         gcut_index dims[3] = {(gcut_index)width_, (gcut_index)(n / (size_t)width_), 1};
         int conn = no == 2 ? 4 : no == 4 ? 8 : 0;
-        if (!conn) return false;
+        if (!conn) {
+            why = "its neighbourhood is not 4 or 8";
+            return false;
+        }
+        double cycles = 0;
+        gcut_spec_get_param(s_, "cycles", &cycles);
         gcut_mrf_free(mrf_);
         mrf_ = nullptr;
         if (gcut_mrf_create(&mrf_, (gcut_index)n, nl, nullptr) != GCUT_OK ||
             gcut_mrf_set_data_costs_f(mrf_, d, nd) != GCUT_OK ||
             gcut_mrf_set_smooth(mrf_, GCUT_V_POTTS, 1.0, 0.0) != GCUT_OK ||
-            gcut_mrf_set_grid(mrf_, dims, conn, w, nw) != GCUT_OK) {
-            err = std::string("warm start: ") + (mrf_ ? gcut_mrf_errmsg(mrf_) : "out of memory");
+            gcut_mrf_set_grid(mrf_, dims, conn, w, nw) != GCUT_OK ||
+            gcut_mrf_set_option(mrf_, GCUT_MRF_MAX_CYCLES, cycles) != GCUT_OK) {
+            why = mrf_ ? gcut_mrf_errmsg(mrf_) : "out of memory";
             return false;
         }
-        if (prev_.size() == n) {
-            if (gcut_mrf_set_labels(mrf_, prev_.data(), n) != GCUT_OK) {
-                err = std::string("warm start: ") + gcut_mrf_errmsg(mrf_);
-                return false;
-            }
-            warmed = true;
-        }
-        if (gcut_mrf_optimize(mrf_, GCUT_OPT_EXPANSION, &e) != GCUT_OK) {
-            err = std::string("warm start: ") + gcut_mrf_errmsg(mrf_);
-            return false;
-        }
-        labels_.resize(n);
-        gcut_mrf_get_labels(mrf_, labels_.data(), n);
         return true;
 #else
-        (void)e; (void)err; (void)warmed;
+        why = "libgcut has no gcut_mrf";
         return false;
 #endif
     }
+
+    // Once, on the first cold frame: the spec's labeling must have the same
+    // energy in our gcut_mrf copy of the model as the spec reports, else warm
+    // starts stay off (reported).
+    void verify_warm(double e)
+    {
+        std::string why;
+        warm_ok_ = -1;
+#ifdef GCS_HAVE_MRF
+        double e2 = 0;
+        if (make_mrf(why)) {
+            if (gcut_mrf_set_labels(mrf_, labels_.data(), labels_.size()) == GCUT_OK &&
+                gcut_mrf_energy(mrf_, &e2) == GCUT_OK &&
+                std::fabs(e2 - e) <= 1e-9 * std::max(1.0, std::fabs(e))) {
+                warm_ok_ = 1;
+                notice_ = "warm start on: the spec's energy is reproduced (E=" +
+                          std::to_string(e) + ")";
+                return;
+            }
+            why = "the copy of its energy disagrees (" + std::to_string(e2) + " vs " +
+                  std::to_string(e) + ")";
+        }
+#else
+        (void)e;
+#endif
+        notice_ = "warm start unavailable for " + spec_ + ": " + why +
+                  "; frames run cold (gcut_spec.h has no call to seed the labeling)";
+    }
+
+    // Expansion from the previous frame's labeling on the spec's costs.
+    bool warm_run(double &e, std::string &err)
+    {
+#ifdef GCS_HAVE_MRF
+        std::string why;
+        if (gcut_spec_build(s_) != GCUT_OK) {
+            err = gcut_spec_errmsg(s_);
+            return false;
+        }
+        if (!make_mrf(why)) {
+            err = "warm start: " + why;
+            return false;
+        }
+        if (gcut_mrf_set_labels(mrf_, prev_.data(), prev_.size()) != GCUT_OK ||
+            gcut_mrf_optimize(mrf_, GCUT_OPT_EXPANSION, &e) != GCUT_OK) {
+            err = std::string("warm start: ") + gcut_mrf_errmsg(mrf_);
+            return false;
+        }
+        labels_.resize(prev_.size());
+        gcut_mrf_get_labels(mrf_, labels_.data(), labels_.size());
+        return true;
+#else
+        (void)e;
+        err = "warm start: no gcut_mrf";
+        return false;
+#endif
+    }
+
+public:
+    std::string take_notice() override
+    {
+        std::string n;
+        n.swap(notice_);
+        return n;
+    }
+
+private:
+    int warm_ok_ = 0;   // 0 not yet checked, 1 verified, -1 unavailable
+    std::string notice_;
     int width_ = 0;
     gcut_spec *s_ = nullptr;
     std::string spec_;

@@ -44,6 +44,9 @@ public:
                      std::string &err) = 0;
     virtual std::string spec_name() const = 0;
     virtual std::string engine() const = 0;   // "spec" or "builtin-stereo"
+    // A one-off message for the status channel ("" if none), e.g. whether warm
+    // starts are possible with this spec.
+    virtual std::string take_notice() { return ""; }
 };
 
 // Loads SPEC (a .gce file); `sets` are the --set overrides.

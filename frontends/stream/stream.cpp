@@ -584,6 +584,8 @@ void compute_loop(Stream &s)
             continue;
         }
         double t2 = mono_s();
+        std::string note = s.compute->take_notice();
+        if (!note.empty()) send_status(s, gcut_msgs::status_t::INFO, "warm-start", note, f->frame_id);
         gcut_msgs::result_t m;
         m.frame_id = f->frame_id;
         m.timestamp_us = f->timestamp_us;

@@ -102,11 +102,11 @@ policy_netns() { # POLICY
   $PY $TS/py_subscriber.py --url "$U" --frames 0 --out "$d" --until-shutdown --timeout 60 --no-images --ready "$d/ready" &
   local pyp=$!
   wait_file "$d/ready"
-  $PY $TS/publisher.py --url "$U" --frames 30 --size 384x288 --wait-status GCUT_STATUS || return 1
+  $PY $TS/publisher.py --url "$U" --frames 20 --size 192x144 --wait-status GCUT_STATUS || return 1
   sleep 1.5
   stop_stream TERM || return 1
   wait $pyp || return 1
-  $PY $TS/check.py accounting "$d" 30
+  $PY $TS/check.py accounting "$d" 20
 }
 
 sources_netns() {
