@@ -3,7 +3,7 @@
 #                              DIMACS files, fuzz corpus replay, exported symbols
 #   TEST_CORE_N=100000 make test-core   more random graphs
 #   make test-core-sanitize    the same under ASan+UBSan (reduced) and valgrind (reduced)
-#   make test-core-index64     rebuild the core with 64-bit ids in build/idx64 and run it
+#   make test-core-index64     the core tests with 64-bit ids (GCUT_INDEX64), reduced counts
 
 TEST_CORE_N ?= 12000
 CORE_TEST_CFLAGS := -std=c99 -Wall -Wextra $(OPTFLAGS) $(DEFS) -Ilibgc/include -Ilibgc/src
@@ -43,7 +43,19 @@ $(BUILD)/tests/fuzz_dimacs_replay_san: tests/fuzz/fuzz_dimacs.c tests/fuzz/regre
 	@mkdir -p $(@D)
 	$(CC) $(CORE_TEST_SAN) -o $@ tests/fuzz/fuzz_dimacs.c tests/fuzz/regression_driver.c $(CORE_SRC) -lm
 
-.PHONY: test-core test-core-sanitize
+# 64-bit ids (-DGCUT_INDEX64): the core's own sources only, so this does not depend
+# on the rest of the library building with INDEX64.
+CORE_OWN_SRC := libgc/src/graph.c libgc/src/maxflow_bk.c libgc/src/dimacs.c libgc/src/status.c
+$(BUILD)/tests/idx64/%: tests/core/%.c tests/oracle/ek.c $(CORE_OWN_SRC) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_CFLAGS) -DGCUT_INDEX64 -o $@ $< tests/oracle/ek.c $(CORE_OWN_SRC) -lm
+
+.PHONY: test-core test-core-sanitize test-core-index64
+test-core-index64: $(BUILD)/tests/idx64/test_maxflow $(BUILD)/tests/idx64/test_graph_api $(BUILD)/tests/idx64/test_dimacs
+	$(BUILD)/tests/idx64/test_maxflow 2000 5
+	$(BUILD)/tests/idx64/test_graph_api
+	$(BUILD)/tests/idx64/test_dimacs tests/core/dimacs $(BUILD)/tests/idx64/test_dimacs.cut
+
 test-core: $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/fuzz_dimacs_replay \
            $(BUILD)/tests/test_graph_api $(LIB_SO)
 	$(BUILD)/tests/test_maxflow $(TEST_CORE_N) 1
@@ -65,7 +77,7 @@ test-core-sanitize: $(BUILD)/tests/test_maxflow_san $(BUILD)/tests/test_maxflow 
 	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_dimacs tests/core/dimacs $(BUILD)/tests/test_dimacs_vg.cut
 
 ALL_TARGETS += $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/test_graph_api $(BUILD)/tests/fuzz_dimacs_replay
-TEST_TARGETS += test-core
+TEST_TARGETS += test-core test-core-index64
 SANITIZE_TARGETS += test-core-sanitize
 
 # Timing driver for tests/core/bench_vs_pymaxflow.py (not part of make test).

@@ -225,6 +225,12 @@ static void limits(void)
     }
     CHECK(gcut_graph_edge_count(g) == 3, "unchanged");
     CHECK(gcut_graph_get_option(g, GCUT_OPT_MAX_ARCS, &v) == GCUT_OK && v == 6, "get");
+    /* past 2^31 arcs only with 64-bit ids; 32-bit builds clamp to the index limit */
+    EXPECT(gcut_graph_set_option(g, GCUT_OPT_MAX_ARCS, 3e9), GCUT_OK, NULL);
+    CHECK(gcut_graph_get_option(g, GCUT_OPT_MAX_ARCS, &v) == GCUT_OK &&
+          v == (sizeof(gcut_index) == 8 ? 3e9 : (double)(GCUT_INDEX_MAX - 1)), "max arcs %.17g", v);
+    CHECK(gcut_index_bits() == (int)(8 * sizeof(gcut_index)), "index bits");
+    EXPECT(gcut_graph_set_option(g, GCUT_OPT_MAX_ARCS, 6), GCUT_OK, NULL);
     /* memory limit */
     EXPECT(gcut_graph_set_option(g, GCUT_OPT_MEMORY_LIMIT, (double)gcut_graph_memory_used(g) + 4096), GCUT_OK, NULL);
     EXPECT(gcut_graph_add_nodes(g, 1000, NULL), GCUT_ELIMIT, NULL);
