@@ -1,0 +1,100 @@
+/*
+ * gcut_models.h -- scene reconstruction models of Kolmogorov's thesis ch. 4
+ * (include gcut.h first, or this header includes it).
+ *
+ * A gcut_scene holds n >= 2 rectified views of equal size with multi-baseline
+ * offsets: view i has a horizontal offset factor s_i relative to the reference
+ * view, so the 3-D point on depth plane d seen by a pixel at column x of view
+ * i is seen at column x + round((s_j - s_i) * d) of view j (same row).  A
+ * classic left/right pair is offsets {0, -1} (right pixel = x - d).  Labels
+ * d = 0..ndisp-1 are disparities: larger d = closer to the cameras.
+ *
+ * Models (every expansion move is built as a regular binary energy through
+ * gcut_energy.h and minimized with one cut):
+ *
+ *  gcut_scene_kz2       -- algorithm II (thesis sec. 4.3.2, energy 4.4;
+ *                          Kolmogorov & Zabih ICCV 2001): two views; active
+ *                          assignments <p, d> pay D(a) - K (inactive ones K,
+ *                          i.e. occluded pixels cost K/2), smoothness on
+ *                          neighbouring assignments of equal disparity, hard
+ *                          uniqueness.  Output: disparity of view 0 with
+ *                          occluded pixels flagged.
+ *  gcut_scene_multicam  -- algorithm I (sec. 4.3.1 energy 4.2, expansion of
+ *                          sec. 4.4): a label for every pixel of every view;
+ *                          data D = min(cost - K, 0) on interactions of the
+ *                          selected view pairs, Potts smoothness in each view,
+ *                          hard visibility on the same interactions.
+ *
+ * Data cost: Birchfield-Tomasi dissimilarity with intensity intervals from the
+ * four neighbours, per band, averaged over the bands (sec. 4.5.1), to the
+ * power GCUT_SCENE_DATA_POWER, truncated at GCUT_SCENE_TRUNC.
+ * Defaults (sec. 4.5.2): K = mean over the pixels of the k-th smallest cost
+ * over the labels, k = max(3, ndisp/4), for the first interacting pair;
+ * lambda = K/5; smoothness 3*lambda where the intensity change is below the
+ * threshold (8 for alg. II on both images, 5 for alg. I), else lambda; labels
+ * in a seeded random order kept for all cycles, 3 cycles.
+ */
+#ifndef GCUT_MODELS_H
+#define GCUT_MODELS_H
+
+#include "gcut.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct gcut_scene gcut_scene;
+
+/* Options (gcut_scene_set_option).  A negative value = "unset" = default. */
+#define GCUT_SCENE_K           1  /* penalty K (default: heuristic of sec. 4.5.2)            */
+#define GCUT_SCENE_LAMBDA      2  /* lambda (default K/5)                                     */
+#define GCUT_SCENE_CYCLES      3  /* cycles over all labels (default 3; 0 = until no change)  */
+#define GCUT_SCENE_SEED        4  /* label order: 0 = 0..ndisp-1, else shuffled (default 1)   */
+#define GCUT_SCENE_TRUNC       5  /* cost truncation (default 30)                            */
+#define GCUT_SCENE_DATA_POWER  6  /* 1 = |.|, 2 = squared (default 2)                        */
+#define GCUT_SCENE_EDGE_THRESH 7  /* intensity threshold of the smoothness (8 alg II, 5 alg I) */
+#define GCUT_SCENE_PAIRS       8  /* multicam: GCUT_PAIRS_ADJACENT (default), _ALL or _STAR     */
+#define GCUT_SCENE_FILL        9  /* kz2: 1 = fill occluded pixels (sec. 4.5.3; default 0)    */
+#define GCUT_SCENE_K_FACTOR   10  /* multiply the heuristic K by this (default 1)            */
+#define GCUT_SCENE_INIT       11  /* multicam: initial label for all pixels (default 0 = deepest) */
+
+#define GCUT_PAIRS_ADJACENT 0     /* views (i, i+1) in the given order */
+#define GCUT_PAIRS_ALL      1     /* all i < j */
+#define GCUT_PAIRS_STAR     2     /* (0, j) for every j >= 1: view 0 with each other view */
+
+/* Statistics (gcut_scene_stat) of the last run. */
+#define GCUT_SCENE_STAT_K        1
+#define GCUT_SCENE_STAT_LAMBDA   2
+#define GCUT_SCENE_STAT_MOVES    3
+#define GCUT_SCENE_STAT_SECONDS  4  /* total, including cost computation          */
+#define GCUT_SCENE_STAT_MAXFLOW_SECONDS 5
+#define GCUT_SCENE_STAT_ENERGY   6
+#define GCUT_SCENE_STAT_CYCLES   7
+#define GCUT_SCENE_STAT_OCCLUDED 8  /* kz2: occluded pixels of view 0 before filling */
+
+/* images[i]: width*height*channels bytes, row-major, interleaved channels
+ * (channels 1 or 3).  offsets[i]: s_i.  The images are copied. */
+GCUT_API gcut_status gcut_scene_create(gcut_scene **out, int nviews, int width, int height,
+                                       int channels, const unsigned char *const *images,
+                                       const double *offsets, int ndisp,
+                                       const gcut_allocator *a);
+GCUT_API void gcut_scene_free(gcut_scene *s);
+GCUT_API const char *gcut_scene_errmsg(const gcut_scene *s);
+GCUT_API gcut_status gcut_scene_set_option(gcut_scene *s, int option, double value);
+GCUT_API gcut_status gcut_scene_stat(const gcut_scene *s, int stat, double *value);
+
+/* Algorithm II on views 0 (reference) and 1.  disp: width*height ints,
+ * disparity of view 0 (occluded pixels: -1, or filled when GCUT_SCENE_FILL);
+ * occluded (may be NULL): 1 where the pixel of view 0 is occluded (before
+ * filling).  *energy (may be NULL): final energy 4.4 (without its constant). */
+GCUT_API gcut_status gcut_scene_kz2(gcut_scene *s, int *disp, unsigned char *occluded,
+                                    double *energy);
+
+/* Algorithm I on all views.  labels: nviews*width*height ints (view-major):
+ * the label of every pixel of every view.  *energy: final energy 4.2. */
+GCUT_API gcut_status gcut_scene_multicam(gcut_scene *s, int *labels, double *energy);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* GCUT_MODELS_H */

@@ -1,0 +1,78 @@
+/*
+ * model_internal.h -- private structure of gcut_scene (models of thesis ch. 4),
+ * shared by model_scene.c, model_kz2.c, model_multicam.c and the tests.
+ */
+#ifndef GCUT_MODEL_INTERNAL_H
+#define GCUT_MODEL_INTERNAL_H
+
+#include "gcut_internal.h"
+#include "gcut_models.h"
+
+struct gcut_scene {
+    gcut__mem mem;
+    char msg[GCUT_ERRMSG_SIZE];
+    int nv, W, H, C, D;
+    long N;                    /* W*H */
+    unsigned char **img;       /* nv copies */
+    double *off;               /* s_i */
+    /* BT intervals per view: N*C each */
+    float **imin, **imax;
+
+    /* options (negative = default) */
+    double opt_K, opt_lambda, opt_cycles, opt_seed, opt_trunc, opt_power, opt_thresh,
+        opt_pairs, opt_fill, opt_kfactor, opt_init;
+
+    /* interacting view pairs and their costs: cost[(k*D + l)*N + p] for pixel p
+     * of view pv[k][0]; < 0 where the partner is out of the image */
+    int npairs, pairs_mode;    /* pairs_mode the cost table was built for, -1 none */
+    int (*pv)[2];
+    float *cost;
+    size_t cost_bytes;
+
+    /* effective parameters of the run */
+    double K, lambda, thresh;
+    int *order;                /* label order */
+    int *delta01;              /* kz2: column offset view 0 -> 1 per label */
+    unsigned char **sim;       /* per view: bit 0 right neighbour, bit 1 lower
+                                  neighbour with intensity change < thresh */
+
+    /* scratch of the moves */
+    gcut_energy *en;
+    gcut_index *v0, *vA;       /* kz2: per pixel of view 0, -1 none */
+    int *rmatch;               /* kz2: right pixel -> left pixel */
+    gcut_index *mv;            /* multicam: var per pixel of all views */
+
+    /* statistics */
+    double st_moves, st_seconds, st_maxflow, st_energy, st_cycles, st_occluded;
+};
+
+/* partner column offset of views i -> j at label l */
+int gcut__scene_delta(const gcut_scene *s, int i, int j, int l);
+/* ensure the cost table for the pair mode (0: the single pair (0,1)) */
+gcut_status gcut__scene_costs(gcut_scene *s, int pairs_mode);
+/* K heuristic and lambda from the options (pair 0 of the table) */
+void gcut__scene_params(gcut_scene *s, double default_thresh);
+/* intensity change between pixels a and b of view v: max over bands */
+int gcut__scene_dI(const gcut_scene *s, int v, long a, long b);
+/* label order for the run */
+gcut_status gcut__scene_order(gcut_scene *s);
+/* similarity bits s->sim for the threshold s->thresh */
+gcut_status gcut__scene_sim(gcut_scene *s);
+
+/* kz2: energy 4.4 of a configuration (disp[p] = -1 occluded); INF when it
+ * violates uniqueness. */
+double gcut__kz2_energy(const gcut_scene *s, const int *disp);
+/* kz2: build the alpha-expansion energy around disp into s->en (reset first);
+ * s->v0[p] / s->vA[p] = variable of the active assignment of p (d != alpha)
+ * and of <p, alpha>. */
+gcut_status gcut__kz2_build(gcut_scene *s, int alpha, const int *disp);
+/* smoothness weight of alg. II between left pixels p, p2 (neighbours) at d */
+double gcut__kz2_V(const gcut_scene *s, long p, long p2, int d);
+
+/* multicam: energy 4.2 (INF on a visibility violation) of labels (nv*N). */
+double gcut__mc_energy(const gcut_scene *s, const int *lab);
+gcut_status gcut__mc_build(gcut_scene *s, int alpha, const int *lab);
+/* number of violated visibility pairs (0 for a valid configuration) */
+long gcut__mc_violations(const gcut_scene *s, const int *lab);
+
+#endif

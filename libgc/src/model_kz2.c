@@ -1,0 +1,261 @@
+/*
+ * model_kz2.c -- algorithm II of Kolmogorov's thesis (sec. 4.3.2, energy 4.4;
+ * Kolmogorov & Zabih, ICCV 2001) for two rectified views, minimized by the
+ * alpha-expansion of sec. 4.4 whose moves are regular binary energies
+ * (gcut_energy.h).
+ *
+ * Configuration: each pixel p of view 0 has at most one active assignment
+ * <p, d> (disp[p] = d, or -1 when occluded), matching column x + delta(d) of
+ * view 1; each pixel of view 1 is matched at most once (uniqueness).
+ *   E = sum_{active a} (D(a) - K)                                 (data + occlusion)
+ *     + sum_{neighbouring <p,d>,<p',d>} V * [exactly one active]  (smoothness)
+ * with V = 3*lambda if both intensity changes (view 0: p,p'; view 1: q,q') are
+ * below the threshold, else lambda.
+ *
+ * Expansion on alpha (sec. 4.4.1): y_a for every active a with d != alpha
+ * (active iff y_a = 0) and for every <p, alpha> (active iff y_a = 1).  Data
+ * and smoothness are unary or pairwise [y != y'] terms, uniqueness forbids
+ * (y_old = 0, y_alpha = 1) -- all regular.
+ */
+#include <string.h>
+#include "model_internal.h"
+
+static gcut_status kfail(gcut_scene *s, gcut_status code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    gcut__vformat(s->msg, GCUT_ERRMSG_SIZE, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+#define COST(s, d, p) ((s)->cost[(size_t)(d) * (size_t)(s)->N + (size_t)(p)])
+
+/* p2 is p + 1 or p + W */
+double gcut__kz2_V(const gcut_scene *s, long p, long p2, int d)
+{
+    int bit = p2 == p + 1 ? 1 : 2;
+    long q = p + s->delta01[d];
+    if ((s->sim[0][p] & bit) && (s->sim[1][q] & bit)) return 3.0 * s->lambda;
+    return s->lambda;
+}
+
+/* smoothness between neighbours p, p2 for a configuration */
+static double smooth_pair(const gcut_scene *s, const int *disp, long p, long p2)
+{
+    double e = 0.0;
+    int d1 = disp[p], d2 = disp[p2];
+    if (d1 >= 0 && d1 != d2 && COST(s, d1, p2) >= 0) e += gcut__kz2_V(s, p, p2, d1);
+    if (d2 >= 0 && d2 != d1 && COST(s, d2, p) >= 0) e += gcut__kz2_V(s, p, p2, d2);
+    return e;
+}
+
+double gcut__kz2_energy(const gcut_scene *s, const int *disp)
+{
+    long p;
+    int x, y, W = s->W, H = s->H;
+    double e = 0.0;
+    for (p = 0; p < s->N; p++) {
+        if (disp[p] < 0) continue;
+        if (disp[p] >= s->D || COST(s, disp[p], p) < 0) return GCUT_INF;
+        e += COST(s, disp[p], p) - s->K;
+    }
+    /* uniqueness in view 1 */
+    for (p = 0; p < s->N; p++) s->rmatch[p] = -1;
+    for (p = 0; p < s->N; p++) {
+        long q;
+        if (disp[p] < 0) continue;
+        q = p + s->delta01[disp[p]];
+        if (s->rmatch[q] >= 0) return GCUT_INF;
+        s->rmatch[q] = (int)p;
+    }
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            p = (long)y * W + x;
+            if (x + 1 < W) e += smooth_pair(s, disp, p, p + 1);
+            if (y + 1 < H) e += smooth_pair(s, disp, p, p + W);
+        }
+    return e;
+}
+
+static gcut_status scratch(gcut_scene *s)
+{
+    if (s->v0 == NULL) s->v0 = (gcut_index *)gcut__alloc(&s->mem, sizeof(gcut_index) * (size_t)s->N);
+    if (s->vA == NULL) s->vA = (gcut_index *)gcut__alloc(&s->mem, sizeof(gcut_index) * (size_t)s->N);
+    if (s->rmatch == NULL) s->rmatch = (int *)gcut__alloc(&s->mem, sizeof(int) * (size_t)s->N);
+    if (!s->v0 || !s->vA || !s->rmatch) return kfail(s, GCUT_ENOMEM, "kz2: out of memory");
+    return GCUT_OK;
+}
+
+#define TRY(call) do { gcut_status rc_ = (call); if (rc_ != GCUT_OK) \
+    return kfail(s, rc_, "kz2: move %d: %s", alpha, gcut_energy_errmsg(en)); } while (0)
+
+gcut_status gcut__kz2_build(gcut_scene *s, int alpha, const int *disp)
+{
+    gcut_energy *en = s->en;
+    gcut_index nv = 0;
+    long p, q;
+    int x, y, W = s->W, H = s->H, k;
+    double t2[4];
+    gcut_status rc;
+    if ((rc = scratch(s)) != GCUT_OK) return rc;
+    gcut_energy_reset(en);
+    for (p = 0; p < s->N; p++) {
+        s->v0[p] = s->vA[p] = -1;
+        if (disp[p] >= 0 && disp[p] != alpha) s->v0[p] = nv++;
+        if (COST(s, alpha, p) >= 0) s->vA[p] = nv++;
+    }
+    TRY(gcut_energy_add_vars(en, nv, NULL));
+    /* data: D - K while active */
+    for (p = 0; p < s->N; p++) {
+        if (s->v0[p] >= 0) TRY(gcut_energy_add_term1(en, s->v0[p], COST(s, disp[p], p) - s->K, 0.0));
+        if (s->vA[p] >= 0) TRY(gcut_energy_add_term1(en, s->vA[p], 0.0, COST(s, alpha, p) - s->K));
+    }
+    /* smoothness */
+    t2[0] = t2[3] = 0.0;
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            p = (long)y * W + x;
+            for (k = 0; k < 2; k++) {
+                long p2;
+                int d1, d2, m, dd[2];
+                if (k == 0) { if (x + 1 >= W) continue; p2 = p + 1; }
+                else { if (y + 1 >= H) continue; p2 = p + W; }
+                if (s->vA[p] >= 0 && s->vA[p2] >= 0) {
+                    t2[1] = t2[2] = gcut__kz2_V(s, p, p2, alpha);
+                    TRY(gcut_energy_add_term2(en, s->vA[p], s->vA[p2], t2));
+                }
+                d1 = disp[p]; d2 = disp[p2];
+                dd[0] = d1; dd[1] = d2 != d1 ? d2 : -1;
+                for (m = 0; m < 2; m++) {
+                    int d = dd[m];
+                    int a1, a2;
+                    double V;
+                    if (d < 0 || d == alpha) continue;
+                    if (COST(s, d, p) < 0 || COST(s, d, p2) < 0) continue;
+                    a1 = d1 == d; a2 = d2 == d;
+                    V = gcut__kz2_V(s, p, p2, d);
+                    if (a1 && a2) {
+                        t2[1] = t2[2] = V;
+                        TRY(gcut_energy_add_term2(en, s->v0[p], s->v0[p2], t2));
+                    } else if (a1) {
+                        TRY(gcut_energy_add_term1(en, s->v0[p], V, 0.0));
+                    } else {
+                        TRY(gcut_energy_add_term1(en, s->v0[p2], V, 0.0));
+                    }
+                }
+            }
+        }
+    /* uniqueness in view 0 */
+    for (p = 0; p < s->N; p++)
+        if (s->v0[p] >= 0 && s->vA[p] >= 0) TRY(gcut_energy_add_hard2(en, s->v0[p], s->vA[p], 0, 1));
+    /* uniqueness in view 1 */
+    for (q = 0; q < s->N; q++) s->rmatch[q] = -1;
+    for (p = 0; p < s->N; p++)
+        if (disp[p] >= 0) s->rmatch[p + s->delta01[disp[p]]] = (int)p;
+    {
+        int da = s->delta01[alpha];
+        for (q = 0; q < s->N; q++) {
+            long p0 = s->rmatch[q], pa;
+            int xa = (int)(q % W) - da;
+            if (p0 < 0 || s->v0[p0] < 0 || xa < 0 || xa >= W) continue;
+            pa = q - da;
+            if (pa != p0 && s->vA[pa] >= 0) TRY(gcut_energy_add_hard2(en, s->v0[p0], s->vA[pa], 0, 1));
+        }
+    }
+    return GCUT_OK;
+}
+
+gcut_status gcut_scene_kz2(gcut_scene *s, int *disp, unsigned char *occluded, double *energy)
+{
+    double t0, E, Enew, val, tm;
+    int cyc, maxcyc, i, changed, *cur = disp, *nw = NULL;
+    long move = 0, last_change = -1, *done_at = NULL; /* move index of alpha's last expansion */
+    long p;
+    gcut_status rc;
+    if (s == NULL) return GCUT_EINVAL;
+    if (disp == NULL) return kfail(s, GCUT_EINVAL, "kz2: disp is NULL");
+    if (s->nv != 2) return kfail(s, GCUT_EINVAL, "kz2: algorithm II needs exactly 2 views (have %d)", s->nv);
+    t0 = gcut__seconds();
+    s->st_moves = s->st_maxflow = 0;
+    if ((rc = gcut__scene_costs(s, GCUT_PAIRS_ADJACENT)) != GCUT_OK) return rc;
+    gcut__scene_params(s, 8.0);
+    if ((rc = gcut__scene_order(s)) != GCUT_OK) return rc;
+    if ((rc = gcut__scene_sim(s)) != GCUT_OK) return rc;
+    if ((rc = scratch(s)) != GCUT_OK) return rc;
+    nw = (int *)gcut__alloc(&s->mem, sizeof(int) * (size_t)s->N);
+    done_at = (long *)gcut__alloc(&s->mem, sizeof(long) * (size_t)s->D);
+    if (nw == NULL || done_at == NULL) {
+        gcut__free(&s->mem, nw, sizeof(int) * (size_t)s->N);
+        gcut__free(&s->mem, done_at, sizeof(long) * (size_t)s->D);
+        return kfail(s, GCUT_ENOMEM, "kz2: out of memory");
+    }
+    for (i = 0; i < s->D; i++) done_at[i] = -1;
+    for (p = 0; p < s->N; p++) cur[p] = -1;
+    E = 0.0;
+    maxcyc = s->opt_cycles < 0 ? 3 : (int)s->opt_cycles;
+    for (cyc = 0; maxcyc == 0 || cyc < maxcyc; cyc++) {
+        changed = 0;
+        for (i = 0; i < s->D; i++) {
+            int alpha = s->order[i];
+            /* nothing changed since this alpha's last expansion: it would find
+             * the same (no better) configuration */
+            if (done_at[alpha] >= 0 && last_change <= done_at[alpha]) continue;
+            done_at[alpha] = move++;
+            if ((rc = gcut__kz2_build(s, alpha, cur)) != GCUT_OK) goto out;
+            tm = gcut__seconds();
+            rc = gcut_energy_minimize(s->en, 0, &val);
+            s->st_maxflow += gcut__seconds() - tm;
+            s->st_moves++;
+            if (rc != GCUT_OK) { rc = kfail(s, rc, "kz2: move %d: %s", alpha, gcut_energy_errmsg(s->en)); goto out; }
+            for (p = 0; p < s->N; p++) {
+                int d = cur[p];
+                if (s->v0[p] >= 0 && gcut_energy_value(s->en, s->v0[p]) == 1) d = -1;
+                if (s->vA[p] >= 0) {
+                    if (gcut_energy_value(s->en, s->vA[p]) == 1) d = alpha;
+                    else if (d == alpha) d = -1;
+                }
+                nw[p] = d;
+            }
+            Enew = gcut__kz2_energy(s, nw);
+            if (Enew < E - 1e-9 * (E < 0 ? -E : E)) {
+                memcpy(cur, nw, sizeof(int) * (size_t)s->N);
+                E = Enew;
+                changed = 1;
+                last_change = done_at[alpha];
+            }
+        }
+        s->st_cycles = cyc + 1;
+        if (!changed || cyc > 100) break;
+    }
+    s->st_occluded = 0;
+    for (p = 0; p < s->N; p++) {
+        if (cur[p] < 0) s->st_occluded++;
+        if (occluded) occluded[p] = (unsigned char)(cur[p] < 0);
+    }
+    if (s->opt_fill > 0) {
+        int x, y, W = s->W;
+        for (y = 0; y < s->H; y++) {
+            int last = -1;
+            for (x = 0; x < W; x++) {
+                p = (long)y * W + x;
+                if (cur[p] >= 0) last = cur[p];
+                else if (last >= 0) cur[p] = last;
+            }
+            /* leading occluded pixels: nearest non-occluded on the right */
+            last = -1;
+            for (x = W - 1; x >= 0; x--) {
+                p = (long)y * W + x;
+                if (cur[p] >= 0) last = cur[p]; else cur[p] = last >= 0 ? last : 0;
+            }
+        }
+    }
+    s->st_energy = E;
+    if (energy) *energy = E;
+    rc = GCUT_OK;
+out:
+    gcut__free(&s->mem, nw, sizeof(int) * (size_t)s->N);
+    gcut__free(&s->mem, done_at, sizeof(long) * (size_t)s->D);
+    s->st_seconds = gcut__seconds() - t0;
+    return rc;
+}

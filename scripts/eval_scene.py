@@ -1,0 +1,195 @@
+#!/usr/bin/env python3
+"""Evaluate the scene models of libgcut (thesis ch. 4) on Middlebury data.
+
+  scripts/eval_scene.py kz2 [--data ../shared/data] [--lib build/lib/libgcut.so] [--sets tsukuba,venus,teddy]
+  scripts/eval_scene.py multicam [--pairs adjacent|all]
+
+kz2: algorithm II on stereo/<set>/imL.png, imR.png; prints a Markdown table with
+the Middlebury v2 bad-pixel rates (|d - d_true| > 1) on the nonocc and all masks
+(occlusions filled, sec. 4.5.3), the occlusion false negatives / positives (fill
+off; thesis sec. 4.5.3 definitions: FN = truly occluded pixels reported visible,
+over the truly occluded; FP = visible pixels reported occluded, over the
+visible), K, lambda and the seconds of the library call.
+multicam: algorithm I on multiview/tsukuba (row 3, five views, reference col3):
+'errors' (d != d_true) and 'gross errors' (|d - d_true| > 1) over all pixels
+with known truth (sec. 4.5.5).
+Outputs (disparity PNGs) go to build/scene/ (or --out).
+"""
+import argparse, ctypes, os, sys, time
+import numpy as np
+from PIL import Image
+
+SETS = {"tsukuba": (16, 16), "venus": (20, 8), "teddy": (60, 4)}  # ndisp, truth scale
+OPT = dict(K=1, LAMBDA=2, CYCLES=3, SEED=4, TRUNC=5, DATA_POWER=6, EDGE_THRESH=7, PAIRS=8,
+           FILL=9, K_FACTOR=10, INIT=11)
+STAT = dict(K=1, LAMBDA=2, MOVES=3, SECONDS=4, MAXFLOW=5, ENERGY=6, CYCLES=7, OCCLUDED=8)
+
+
+def load_lib(path):
+    lib = ctypes.CDLL(path)
+    lib.gcut_scene_create.argtypes = [ctypes.POINTER(ctypes.c_void_p), ctypes.c_int, ctypes.c_int,
+                                      ctypes.c_int, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p),
+                                      ctypes.POINTER(ctypes.c_double), ctypes.c_int, ctypes.c_void_p]
+    lib.gcut_scene_free.argtypes = [ctypes.c_void_p]
+    lib.gcut_scene_errmsg.argtypes = [ctypes.c_void_p]
+    lib.gcut_scene_errmsg.restype = ctypes.c_char_p
+    lib.gcut_scene_set_option.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double]
+    lib.gcut_scene_stat.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_double)]
+    lib.gcut_scene_kz2.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p,
+                                   ctypes.POINTER(ctypes.c_double)]
+    if hasattr(lib, "gcut_scene_multicam"):
+        lib.gcut_scene_multicam.argtypes = [ctypes.c_void_p, ctypes.c_void_p,
+                                            ctypes.POINTER(ctypes.c_double)]
+    return lib
+
+
+class Scene:
+    def __init__(self, lib, images, offsets, ndisp, options):
+        self.lib = lib
+        self.imgs = [np.ascontiguousarray(i, dtype=np.uint8) for i in images]
+        h, w = self.imgs[0].shape[:2]
+        c = 1 if self.imgs[0].ndim == 2 else self.imgs[0].shape[2]
+        ptrs = (ctypes.c_void_p * len(images))(*[i.ctypes.data for i in self.imgs])
+        offs = (ctypes.c_double * len(images))(*offsets)
+        self.h = ctypes.c_void_p()
+        rc = lib.gcut_scene_create(ctypes.byref(self.h), len(images), w, h, c, ptrs, offs, ndisp, None)
+        if rc != 0:
+            raise RuntimeError("gcut_scene_create failed: %d" % rc)
+        self.w, self.hh, self.n = w, h, len(images)
+        for k, v in options.items():
+            self.check(lib.gcut_scene_set_option(self.h, OPT[k], float(v)))
+
+    def check(self, rc):
+        if rc != 0:
+            raise RuntimeError(self.lib.gcut_scene_errmsg(self.h).decode())
+
+    def stat(self, k):
+        v = ctypes.c_double()
+        self.lib.gcut_scene_stat(self.h, STAT[k], ctypes.byref(v))
+        return v.value
+
+    def kz2(self):
+        d = np.zeros((self.hh, self.w), np.int32)
+        occ = np.zeros((self.hh, self.w), np.uint8)
+        e = ctypes.c_double()
+        self.check(self.lib.gcut_scene_kz2(self.h, d.ctypes.data, occ.ctypes.data, ctypes.byref(e)))
+        return d, occ.astype(bool), e.value
+
+    def multicam(self):
+        lab = np.zeros((self.n, self.hh, self.w), np.int32)
+        e = ctypes.c_double()
+        self.check(self.lib.gcut_scene_multicam(self.h, lab.ctypes.data, ctypes.byref(e)))
+        return lab, e.value
+
+    def __del__(self):
+        if getattr(self, "h", None):
+            self.lib.gcut_scene_free(self.h)
+
+
+def rgb(path):
+    return np.asarray(Image.open(path).convert("RGB"))
+
+
+def gray(path):
+    return np.asarray(Image.open(path).convert("L")).astype(np.float64)
+
+
+def run_kz2(args, lib):
+    rows = []
+    os.makedirs(args.out, exist_ok=True)
+    for name in args.sets.split(","):
+        ndisp, scale = SETS[name]
+        d = os.path.join(args.data, "stereo", name)
+        L, R = rgb(os.path.join(d, "imL.png")), rgb(os.path.join(d, "imR.png"))
+        gt = gray(os.path.join(d, "groundtruth.png")) / scale
+        nonocc = gray(os.path.join(d, "nonocc.png")) == 255
+        allm = gray(os.path.join(d, "all.png")) == 255
+        opts = dict(args.opt)
+        res = {}
+        for fill in ((1,) if args.quick else (1, 0)):
+            opts["FILL"] = fill
+            sc = Scene(lib, [L, R], [0.0, -1.0], ndisp, opts)
+            t0 = time.time()
+            disp, occ, energy = sc.kz2()
+            wall = time.time() - t0
+            res[fill] = (disp, occ, energy, sc.stat("SECONDS"), wall, sc.stat("K"), sc.stat("LAMBDA"),
+                         sc.stat("MOVES"))
+            del sc
+        disp, occ, energy, secs, wall, K, lam, moves = res[1]
+        bad = np.abs(disp - gt) > 1
+        e_non = 100.0 * bad[nonocc].mean()
+        e_all = 100.0 * bad[allm].mean()
+        if args.quick:
+            res[0] = res[1]
+        _, occ0, _, _, _, _, _, _ = res[0]
+        true_occ = allm & ~nonocc
+        fn = 100.0 * (~occ0[true_occ]).mean() if true_occ.any() else 0.0
+        fp = 100.0 * occ0[nonocc].mean()
+        gross_occ = 100.0 * ((np.abs(res[0][0] - gt) > 1) | occ0)[nonocc].mean()
+        Image.fromarray(np.clip(disp * scale, 0, 255).astype(np.uint8)).save(
+            os.path.join(args.out, "kz2_%s.png" % name))
+        o = np.clip(res[0][0] * scale, 0, 255).astype(np.uint8)
+        o[occ0] = 0
+        Image.fromarray(o).save(os.path.join(args.out, "kz2_%s_occ.png" % name))
+        rows.append((name, e_non, e_all, gross_occ, fn, fp, K, lam, secs, moves))
+    print("| set | nonocc % | all % | gross (occl. as error) % | occl. FN % | occl. FP % | K | lambda | seconds | moves |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d |" % r)
+
+
+def run_multicam(args, lib):
+    d = os.path.join(args.data, "multiview", "tsukuba")
+    cols = [1, 2, 3, 4, 5]
+    imgs = [rgb(os.path.join(d, "scene1.row3.col%d.ppm" % c)) for c in cols]
+    # a point at disparity d in col3 is at x - d in col4, x + d in col2 (README)
+    offs = [float(3 - c) for c in cols]
+    ref = cols.index(3)
+    gt = gray(os.path.join(d, "truedisp.row3.col3.pgm")) / 16.0
+    known = gt > 0
+    # views ordered so that "adjacent" pairs are the chain col1-col2-...-col5
+    os.makedirs(args.out, exist_ok=True)
+    rows = []
+    for mode in args.pairs.split(","):
+        opts = dict(args.opt)
+        opts["PAIRS"] = 0 if mode == "adjacent" else 1
+        sc = Scene(lib, imgs, offs, 16, opts)
+        lab, energy = sc.multicam()
+        disp = lab[ref]
+        err = 100.0 * (disp != gt)[known].mean()
+        gross = 100.0 * (np.abs(disp - gt) > 1)[known].mean()
+        npairs = 4 if mode == "adjacent" else 10
+        Image.fromarray(np.clip(disp * 16, 0, 255).astype(np.uint8)).save(
+            os.path.join(args.out, "multicam_tsukuba_%dpairs.png" % npairs))
+        rows.append((npairs, err, gross, sc.stat("K"), sc.stat("LAMBDA"), sc.stat("SECONDS"), sc.stat("MOVES")))
+    print("| interacting pairs | errors % | gross errors % | K | lambda | seconds | moves |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        print("| %d | %.2f | %.2f | %.2f | %.2f | %.2f | %d |" % r)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("model", choices=["kz2", "multicam"])
+    ap.add_argument("--data", default="../shared/data")
+    ap.add_argument("--lib", default="build/lib/libgcut.so")
+    ap.add_argument("--sets", default="tsukuba,venus,teddy")
+    ap.add_argument("--pairs", default="adjacent,all")
+    ap.add_argument("--out", default="build/scene")
+    ap.add_argument("--quick", action="store_true", help="kz2: skip the occlusion (fill off) run")
+    ap.add_argument("--set", action="append", default=[], help="OPTION=VALUE, e.g. K=20 DATA_POWER=1")
+    args = ap.parse_args()
+    args.opt = {}
+    for kv in args.set:
+        k, v = kv.split("=")
+        args.opt[k.upper()] = float(v)
+    lib = load_lib(args.lib)
+    print("command: %s" % " ".join(sys.argv))
+    if args.model == "kz2":
+        run_kz2(args, lib)
+    else:
+        run_multicam(args, lib)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,558 @@
+/*
+ * test_models.c -- scene models of thesis ch. 4 (gcut_models.h) on tiny scenes.
+ *
+ *  - BT costs of the library == a direct implementation of sec. 4.5.1;
+ *  - every alpha-expansion energy of algorithm II (kz2) and algorithm I
+ *    (multicam) on random tiny scenes and random valid configurations is
+ *    regular and, for EVERY assignment of its binary variables, equal to an
+ *    independent evaluation of the thesis energy (4.4 resp. 4.2, hard
+ *    constraints = infinity) of the configuration it encodes; its minimum
+ *    equals the enumerated minimum;
+ *  - full runs: uniqueness (kz2) / visibility (multicam) hold on every result,
+ *    the reported energy equals the independent evaluation and is not above
+ *    the initial one;
+ *  - random-dot stereograms with planes at disparity 0, 4, 8: >= 99% of the
+ *    pixels visible in both views and more than 2 px from a depth edge get
+ *    exactly the right disparity (kz2 on two views, multicam on three).
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include "model_internal.h"
+
+static int failures = 0;
+#define CHECK(c, ...) do { if (!(c)) { failures++; if (failures < 30) { \
+    printf("FAIL %s:%d: %s: ", __FILE__, __LINE__, #c); printf(__VA_ARGS__); printf("\n"); } } } while (0)
+
+static unsigned long rs = 12345;
+static unsigned long rnd(void) { rs = rs * 6364136223846793005UL + 1442695040888963407UL; return (rs >> 33) & 0x7fffffffUL; }
+static int irand(int lo, int hi) { return lo + (int)(rnd() % (unsigned long)(hi - lo + 1)); }
+
+#define BIG HUGE_VAL
+
+/* ---- test-side definitions ------------------------------------------------------- */
+typedef struct { int nv, W, H, C, D; unsigned char *img[4]; double off[4]; } scene_def;
+
+static int dI(const scene_def *d, int v, long a, long b)
+{
+    int c, m = 0;
+    for (c = 0; c < d->C; c++) {
+        int x = abs((int)d->img[v][a * d->C + c] - (int)d->img[v][b * d->C + c]);
+        if (x > m) m = x;
+    }
+    return m;
+}
+
+static int delta(const scene_def *d, int i, int j, int l) { return (int)floor((d->off[j] - d->off[i]) * l + 0.5); }
+
+/* BT (sec. 4.5.1): intervals from the 4 neighbours, min of both directions, mean over bands */
+static double bt_ref(const scene_def *d, int i, long p, int j, long q, int power, double trunc)
+{
+    int c, k;
+    double sum = 0;
+    for (c = 0; c < d->C; c++) {
+        double Ip = d->img[i][p * d->C + c], Iq = d->img[j][q * d->C + c], r[2];
+        for (k = 0; k < 2; k++) {
+            int v = k ? i : j;
+            long u = k ? p : q;
+            double me = d->img[v][u * d->C + c], lo = me, hi = me, other = k ? Iq : Ip, h;
+            int x = (int)(u % d->W), y = (int)(u / d->W), n;
+            long nb[4];
+            int cnt = 0;
+            if (x > 0) nb[cnt++] = u - 1;
+            if (x < d->W - 1) nb[cnt++] = u + 1;
+            if (y > 0) nb[cnt++] = u - d->W;
+            if (y < d->H - 1) nb[cnt++] = u + d->W;
+            for (n = 0; n < cnt; n++) {
+                h = 0.5 * (me + d->img[v][nb[n] * d->C + c]);
+                if (h < lo) lo = h;
+                if (h > hi) hi = h;
+            }
+            r[k] = other > hi ? other - hi : (other < lo ? lo - other : 0);
+        }
+        sum += r[0] < r[1] ? r[0] : r[1];
+    }
+    sum /= d->C;
+    if (power == 2) sum *= sum;
+    return sum > trunc ? trunc : sum;
+}
+
+/* energy 4.4 of an arbitrary set of active assignments act[p*D+d] */
+static double kz2_ref(const gcut_scene *s, const scene_def *d, const unsigned char *act)
+{
+    long N = (long)d->W * d->H, p;
+    int l, x, y, W = d->W;
+    double e = 0;
+    int *cntL = calloc((size_t)N, sizeof(int)), *cntR = calloc((size_t)N, sizeof(int));
+    for (p = 0; p < N; p++)
+        for (l = 0; l < d->D; l++) {
+            int xq = (int)(p % W) + delta(d, 0, 1, l);
+            if (!act[p * d->D + l]) continue;
+            if (xq < 0 || xq >= W) { free(cntL); free(cntR); return BIG; }
+            cntL[p]++;
+            cntR[p - p % W + xq]++;
+            e += bt_ref(d, 0, p, 1, p - p % W + xq, 2, 30) - s->K;
+        }
+    for (p = 0; p < N; p++) if (cntL[p] > 1 || cntR[p] > 1) { free(cntL); free(cntR); return BIG; }
+    free(cntL); free(cntR);
+    for (y = 0; y < d->H; y++)
+        for (x = 0; x < W; x++)
+            for (l = 0; l < d->D; l++) {
+                int k;
+                p = (long)y * W + x;
+                for (k = 0; k < 2; k++) {
+                    long p2 = k ? p + W : p + 1, q, q2;
+                    int xq = x + delta(d, 0, 1, l), xq2;
+                    double V;
+                    if (k == 0 && x + 1 >= W) continue;
+                    if (k == 1 && y + 1 >= d->H) continue;
+                    xq2 = (int)(p2 % W) + delta(d, 0, 1, l);
+                    if (xq < 0 || xq >= W || xq2 < 0 || xq2 >= W) continue; /* no such interaction */
+                    q = p - x + xq; q2 = p2 - p2 % W + xq2;
+                    V = (dI(d, 0, p, p2) < s->thresh && dI(d, 1, q, q2) < s->thresh) ? 3 * s->lambda : s->lambda;
+                    if (act[p * d->D + l] != act[p2 * d->D + l]) e += V;
+                }
+            }
+    return e;
+}
+
+static int n_pairs_ref(const scene_def *d, int mode, int pv[][2])
+{
+    int i, j, n = 0;
+    if (mode == GCUT_PAIRS_ALL) { for (i = 0; i < d->nv; i++) for (j = i + 1; j < d->nv; j++) { pv[n][0] = i; pv[n][1] = j; n++; } }
+    else if (mode == GCUT_PAIRS_STAR) { for (j = 1; j < d->nv; j++) { pv[n][0] = 0; pv[n][1] = j; n++; } }
+    else for (i = 0; i + 1 < d->nv; i++) { pv[n][0] = i; pv[n][1] = i + 1; n++; }
+    return n;
+}
+
+/* energy 4.2 of a labeling of all views; BIG on a visibility violation */
+static double mc_ref(const gcut_scene *s, const scene_def *d, int mode, const int *lab)
+{
+    int pv[16][2], np = n_pairs_ref(d, mode, pv), k, v, x, y, W = d->W, l;
+    long N = (long)d->W * d->H, p;
+    double e = 0;
+    for (k = 0; k < np; k++) {
+        int i = pv[k][0], j = pv[k][1];
+        for (p = 0; p < N; p++)
+            for (l = 0; l < d->D; l++) {
+                int xq = (int)(p % W) + delta(d, i, j, l);
+                long q;
+                int fp, fq;
+                if (xq < 0 || xq >= W) continue;
+                q = p - p % W + xq;
+                fp = lab[i * N + p]; fq = lab[j * N + q];
+                if ((fp == l && fq < l) || (fq == l && fp < l)) return BIG;
+                if (fp == l && fq == l) {
+                    double c = bt_ref(d, i, p, j, q, 2, 30) - s->K;
+                    if (c < 0) e += c;
+                }
+            }
+    }
+    for (v = 0; v < d->nv; v++)
+        for (y = 0; y < d->H; y++)
+            for (x = 0; x < W; x++) {
+                p = (long)y * W + x;
+                if (x + 1 < W && lab[v * N + p] != lab[v * N + p + 1])
+                    e += dI(d, v, p, p + 1) < s->thresh ? 3 * s->lambda : s->lambda;
+                if (y + 1 < d->H && lab[v * N + p] != lab[v * N + p + W])
+                    e += dI(d, v, p, p + W) < s->thresh ? 3 * s->lambda : s->lambda;
+            }
+    return e;
+}
+
+static gcut_scene *make_scene(scene_def *d)
+{
+    gcut_scene *s = NULL;
+    const unsigned char *im[4];
+    int v;
+    for (v = 0; v < d->nv; v++) im[v] = d->img[v];
+    if (gcut_scene_create(&s, d->nv, d->W, d->H, d->C, im, d->off, d->D, NULL) != GCUT_OK) return NULL;
+    /* the reference implementation below uses squared BT truncated at 30 */
+    gcut_scene_set_option(s, GCUT_SCENE_DATA_POWER, 2);
+    gcut_scene_set_option(s, GCUT_SCENE_TRUNC, 30);
+    return s;
+}
+
+static void random_images(scene_def *d, int levels)
+{
+    int v;
+    long k, n = (long)d->W * d->H * d->C;
+    for (v = 0; v < d->nv; v++) {
+        d->img[v] = malloc((size_t)n);
+        for (k = 0; k < n; k++) d->img[v][k] = (unsigned char)(irand(0, levels - 1) * (255 / (levels - 1)));
+    }
+}
+static void free_images(scene_def *d) { int v; for (v = 0; v < d->nv; v++) free(d->img[v]); }
+
+static int close_enough(double a, double b)
+{
+    if (a == BIG || b == BIG) return a == b;
+    return fabs(a - b) <= 1e-6 * (1 + fabs(a));
+}
+
+/* ---- 1. BT costs ------------------------------------------------------------------ */
+static void test_costs(void)
+{
+    int it;
+    for (it = 0; it < 20; it++) {
+        scene_def d;
+        gcut_scene *s;
+        int l;
+        long p, N;
+        d.nv = 2; d.W = irand(2, 9); d.H = irand(1, 5); d.C = irand(0, 1) ? 3 : 1; d.D = irand(1, 5);
+        d.off[0] = 0; d.off[1] = -1;
+        random_images(&d, 256);
+        s = make_scene(&d);
+        CHECK(s != NULL, "create");
+        if (!s) { free_images(&d); continue; }
+        CHECK(gcut__scene_costs(s, GCUT_PAIRS_ADJACENT) == GCUT_OK, "costs");
+        N = (long)d.W * d.H;
+        for (l = 0; l < d.D; l++)
+            for (p = 0; p < N; p++) {
+                int xq = (int)(p % d.W) - l;
+                float c = s->cost[(size_t)l * N + p];
+                if (xq < 0) { CHECK(c < 0, "missing partner must be < 0"); continue; }
+                CHECK(fabs(c - bt_ref(&d, 0, p, 1, p - l, 2, 30)) < 1e-3, "BT %g vs %g", c,
+                      bt_ref(&d, 0, p, 1, p - l, 2, 30));
+            }
+        gcut_scene_free(s);
+        free_images(&d);
+    }
+}
+
+/* ---- 2. kz2 expansion energies ------------------------------------------------------ */
+static void test_kz2_moves(int count)
+{
+    int it;
+    long checked = 0, nmoves = 0;
+    for (it = 0; it < count; it++) {
+        scene_def d;
+        gcut_scene *s;
+        int *disp, alpha, x;
+        long p, N;
+        unsigned char *act, *y;
+        d.nv = 2; d.W = irand(2, 4); d.H = irand(1, 2); d.C = irand(0, 1) ? 3 : 1; d.D = irand(1, 3);
+        d.off[0] = 0; d.off[1] = -1;
+        random_images(&d, irand(2, 4));
+        N = (long)d.W * d.H;
+        s = make_scene(&d);
+        CHECK(s != NULL, "create");
+        gcut__scene_costs(s, GCUT_PAIRS_ADJACENT);
+        if (irand(0, 1)) gcut_scene_set_option(s, GCUT_SCENE_K, irand(0, 40));
+        if (irand(0, 1)) gcut_scene_set_option(s, GCUT_SCENE_LAMBDA, irand(0, 10));
+        gcut__scene_params(s, 8.0);
+        gcut__scene_sim(s);
+        disp = malloc(sizeof(int) * (size_t)N);
+        act = malloc((size_t)N * d.D);
+        y = malloc(64);
+        /* random valid configuration (uniqueness, partner in range) */
+        {
+            int *used = calloc((size_t)N, sizeof(int));
+            for (p = 0; p < N; p++) {
+                int dd = irand(-1, d.D - 1), xq = (int)(p % d.W) - dd;
+                disp[p] = -1;
+                if (dd >= 0 && xq >= 0 && !used[p - dd]) { disp[p] = dd; used[p - dd] = 1; }
+            }
+            free(used);
+        }
+        for (alpha = 0; alpha < d.D; alpha++) {
+            gcut_index nv;
+            long a, best_a = -1;
+            double best = BIG, val, ref, ev;
+            CHECK(gcut__kz2_build(s, alpha, disp) == GCUT_OK, "build: %s", gcut_scene_errmsg(s));
+            nv = gcut_energy_var_count(s->en);
+            CHECK(gcut_energy_check(s->en) == GCUT_OK, "kz2 move not regular: %s", gcut_energy_errmsg(s->en));
+            if (nv > 16) continue;
+            nmoves++;
+            for (a = 0; a < (1L << nv); a++) {
+                for (x = 0; x < nv; x++) y[x] = (unsigned char)((a >> x) & 1);
+                memset(act, 0, (size_t)N * d.D);
+                for (p = 0; p < N; p++) {
+                    if (disp[p] >= 0 && disp[p] != alpha) act[p * d.D + disp[p]] = (unsigned char)!y[s->v0[p]];
+                    if (s->vA[p] >= 0) act[p * d.D + alpha] = y[s->vA[p]];
+                }
+                ref = kz2_ref(s, &d, act);
+                gcut_energy_evaluate(s->en, y, (size_t)nv, &ev);
+                CHECK(close_enough(ev, ref), "it=%d alpha=%d a=%ld: move energy %g, thesis energy %g", it, alpha, a, ev, ref);
+                if (ref < best) { best = ref; best_a = a; }
+                checked++;
+            }
+            (void)best_a;
+            CHECK(gcut_energy_minimize(s->en, 0, &val) == GCUT_OK && close_enough(val, best),
+                  "it=%d: move min %g vs enumerated %g", it, val, best);
+        }
+        free(disp); free(act); free(y);
+        gcut_scene_free(s);
+        free_images(&d);
+    }
+    printf("kz2: %ld expansion energies, %ld assignments equal to energy 4.4\n", nmoves, checked);
+}
+
+/* random valid multicam labeling: start at 0, random feasible single changes */
+static void random_labeling(const gcut_scene *s, const scene_def *d, int mode, int *lab)
+{
+    long NT = (long)d->nv * d->W * d->H, p;
+    int t;
+    for (p = 0; p < NT; p++) lab[p] = 0;
+    for (t = 0; t < 40; t++) {
+        long q = irand(0, (int)NT - 1);
+        int old = lab[q];
+        lab[q] = irand(0, d->D - 1);
+        if (mc_ref(s, d, mode, lab) == BIG) lab[q] = old;
+    }
+}
+
+static void test_mc_moves(int count)
+{
+    int it;
+    long checked = 0, nmoves = 0;
+    for (it = 0; it < count; it++) {
+        scene_def d;
+        gcut_scene *s;
+        int *lab, *lx, alpha, x, mode;
+        long p, NT;
+        unsigned char y[64];
+        d.nv = irand(2, 3); d.W = irand(2, 4); d.H = irand(1, 2); d.C = irand(0, 1) ? 3 : 1; d.D = irand(2, 4);
+        if (d.nv * d.W * d.H > 14) d.H = 1;
+        d.off[0] = 0; d.off[1] = -1; d.off[2] = 1;
+        if (irand(0, 1)) { d.off[0] = 1; d.off[1] = 0; d.off[2] = -1; }
+        mode = d.nv == 3 ? irand(0, 2) : 0;
+        random_images(&d, irand(2, 4));
+        NT = (long)d.nv * d.W * d.H;
+        s = make_scene(&d);
+        CHECK(s != NULL, "create");
+        gcut__scene_costs(s, mode);
+        if (irand(0, 1)) gcut_scene_set_option(s, GCUT_SCENE_K, irand(0, 40));
+        if (irand(0, 1)) gcut_scene_set_option(s, GCUT_SCENE_LAMBDA, irand(0, 10));
+        gcut__scene_params(s, 5.0);
+        gcut__scene_sim(s);
+        lab = malloc(sizeof(int) * (size_t)NT);
+        lx = malloc(sizeof(int) * (size_t)NT);
+        random_labeling(s, &d, mode, lab);
+        CHECK(mc_ref(s, &d, mode, lab) != BIG, "start labeling valid");
+        CHECK(close_enough(gcut__mc_energy(s, lab), mc_ref(s, &d, mode, lab)), "library energy 4.2 %g vs %g",
+              gcut__mc_energy(s, lab), mc_ref(s, &d, mode, lab));
+        for (alpha = 0; alpha < d.D; alpha++) {
+            gcut_index nv;
+            long a;
+            double best = BIG, val, ref, ev;
+            gcut_status rc = gcut__mc_build(s, alpha, lab);
+            CHECK(rc == GCUT_OK, "build: %s", gcut_scene_errmsg(s));
+            if (rc != GCUT_OK) continue;
+            nv = gcut_energy_var_count(s->en);
+            CHECK(gcut_energy_check(s->en) == GCUT_OK, "multicam move not regular: %s", gcut_energy_errmsg(s->en));
+            if (nv > 15) continue;
+            nmoves++;
+            for (a = 0; a < (1L << nv); a++) {
+                for (x = 0; x < nv; x++) y[x] = (unsigned char)((a >> x) & 1);
+                for (p = 0; p < NT; p++) lx[p] = (s->mv[p] >= 0 && y[s->mv[p]]) ? alpha : lab[p];
+                ref = mc_ref(s, &d, mode, lx);
+                gcut_energy_evaluate(s->en, y, (size_t)nv, &ev);
+                CHECK(close_enough(ev, ref), "it=%d alpha=%d a=%ld: move energy %g, thesis energy %g", it, alpha, a, ev, ref);
+                if (ref < best) best = ref;
+                checked++;
+            }
+            CHECK(gcut_energy_minimize(s->en, 0, &val) == GCUT_OK && close_enough(val, best),
+                  "it=%d: move min %g vs enumerated %g", it, val, best);
+        }
+        free(lab); free(lx);
+        gcut_scene_free(s);
+        free_images(&d);
+    }
+    printf("multicam: %ld expansion energies, %ld assignments equal to energy 4.2\n", nmoves, checked);
+}
+
+/* ---- 3. full runs: constraints hold ---------------------------------------------------- */
+static void test_runs(int count)
+{
+    int it;
+    for (it = 0; it < count; it++) {
+        scene_def d;
+        gcut_scene *s;
+        long p, N, NT;
+        int *disp, *lab, mode;
+        unsigned char *occ, *act;
+        double e;
+        d.nv = irand(2, 3); d.W = irand(3, 12); d.H = irand(1, 6); d.C = 3; d.D = irand(2, 6);
+        d.off[0] = 0; d.off[1] = -1; d.off[2] = -2;
+        random_images(&d, irand(2, 8));
+        N = (long)d.W * d.H; NT = N * d.nv;
+        s = make_scene(&d);
+        mode = irand(0, 2);
+        gcut_scene_set_option(s, GCUT_SCENE_PAIRS, mode);
+        gcut_scene_set_option(s, GCUT_SCENE_CYCLES, irand(0, 3));
+        gcut_scene_set_option(s, GCUT_SCENE_SEED, irand(0, 5));
+        disp = malloc(sizeof(int) * (size_t)N);
+        occ = malloc((size_t)N);
+        act = calloc((size_t)N * d.D, 1);
+        lab = malloc(sizeof(int) * (size_t)NT);
+        if (d.nv == 2) {
+            CHECK(gcut_scene_kz2(s, disp, occ, &e) == GCUT_OK, "kz2 run: %s", gcut_scene_errmsg(s));
+            for (p = 0; p < N; p++) {
+                CHECK((disp[p] < 0) == (occ[p] != 0), "occlusion flag");
+                if (disp[p] >= 0) act[p * d.D + disp[p]] = 1;
+            }
+            CHECK(kz2_ref(s, &d, act) != BIG, "kz2 result violates uniqueness");
+            CHECK(close_enough(kz2_ref(s, &d, act), e), "kz2 energy %g vs %g", e, kz2_ref(s, &d, act));
+            CHECK(e <= 0, "kz2 energy above the all-occluded start");
+        }
+        CHECK(gcut_scene_multicam(s, lab, &e) == GCUT_OK, "multicam run: %s", gcut_scene_errmsg(s));
+        {
+            double r = mc_ref(s, &d, mode, lab), r0;
+            int *z = calloc((size_t)NT, sizeof(int));
+            r0 = mc_ref(s, &d, mode, z);
+            CHECK(r != BIG, "multicam result violates visibility");
+            CHECK(gcut__mc_violations(s, lab) == 0, "violations");
+            CHECK(close_enough(r, e), "multicam energy %g vs %g", e, r);
+            CHECK(r <= r0 + 1e-9, "multicam energy above start");
+            free(z);
+        }
+        free(disp); free(occ); free(act); free(lab);
+        gcut_scene_free(s);
+        free_images(&d);
+    }
+}
+
+/* ---- 4. random-dot stereograms ------------------------------------------------------- */
+/* reference view 0 with planes at 0 (background), 4 and 8; view k at offset off[k] */
+static void rds(scene_def *d, int *truth, unsigned char *vis)
+{
+    int W = d->W, H = d->H, x, y, v, c;
+    long N = (long)W * H, p;
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            int t = 0;
+            if (x >= W / 5 && x < 4 * W / 5 && y >= H / 6 && y < 5 * H / 6) t = 4;
+            if (x >= 2 * W / 5 && x < 3 * W / 5 && y >= H / 3 && y < 2 * H / 3) t = 8;
+            truth[(long)y * W + x] = t;
+        }
+    d->img[0] = malloc((size_t)N * d->C);
+    for (p = 0; p < N * d->C; p++) d->img[0][p] = (unsigned char)irand(0, 255);
+    for (p = 0; p < N; p++) vis[p] = 1;
+    for (v = 1; v < d->nv; v++) {
+        int *zb = malloc(sizeof(int) * (size_t)N);
+        long *src = malloc(sizeof(long) * (size_t)N);
+        unsigned char *seen = calloc((size_t)N, 1);
+        d->img[v] = malloc((size_t)N * d->C);
+        for (p = 0; p < N; p++) { zb[p] = -1; src[p] = -1; }
+        for (p = 0; p < N; p++) {
+            int xq = (int)(p % W) + (int)floor(d->off[v] * truth[p] + 0.5);
+            long q;
+            if (xq < 0 || xq >= W) continue;
+            q = p - p % W + xq;
+            if (truth[p] > zb[q]) { zb[q] = truth[p]; src[q] = p; }
+        }
+        for (p = 0; p < N; p++) {
+            for (c = 0; c < d->C; c++)
+                d->img[v][p * d->C + c] = src[p] >= 0 ? d->img[0][src[p] * d->C + c] : (unsigned char)irand(0, 255);
+            if (src[p] >= 0) seen[src[p]] = 1;
+        }
+        for (p = 0; p < N; p++) if (!seen[p]) vis[p] = 0; /* must be visible in every view */
+        free(zb); free(src); free(seen);
+    }
+}
+
+static double rds_score(const scene_def *d, const int *truth, const unsigned char *vis, const int *disp, long *counted)
+{
+    int W = d->W, H = d->H, x, y, a, b;
+    long good = 0, n = 0;
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            long p = (long)y * W + x;
+            int edge = 0;
+            if (!vis[p]) continue;
+            for (b = -2; b <= 2 && !edge; b++)
+                for (a = -2; a <= 2; a++) {
+                    int xx = x + a, yy = y + b;
+                    if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
+                    if (truth[(long)yy * W + xx] != truth[p]) { edge = 1; break; }
+                }
+            if (edge) continue;
+            n++;
+            if (disp[p] == truth[p]) good++;
+        }
+    *counted = n;
+    return n ? 100.0 * good / n : 0;
+}
+
+static void test_rds(void)
+{
+    scene_def d;
+    gcut_scene *s;
+    int *truth, *disp, *lab;
+    unsigned char *vis;
+    long N, n;
+    double e, sc;
+    /* two views, kz2 */
+    d.nv = 2; d.W = 96; d.H = 64; d.C = 3; d.D = 12; d.off[0] = 0; d.off[1] = -1;
+    N = (long)d.W * d.H;
+    truth = malloc(sizeof(int) * (size_t)N); disp = malloc(sizeof(int) * (size_t)N); vis = malloc((size_t)N);
+    rds(&d, truth, vis);
+    s = make_scene(&d);
+    CHECK(gcut_scene_kz2(s, disp, NULL, &e) == GCUT_OK, "kz2 rds: %s", gcut_scene_errmsg(s));
+    sc = rds_score(&d, truth, vis, disp, &n);
+    printf("random-dot stereogram, kz2: %.2f%% of %ld pixels exact\n", sc, n);
+    CHECK(sc >= 99.0, "kz2 rds %.2f%% < 99%%", sc);
+    gcut_scene_free(s);
+    free_images(&d);
+    /* three views, multicam (reference = view 0 in the middle) */
+    d.nv = 3; d.off[0] = 0; d.off[1] = -1; d.off[2] = 1;
+    rds(&d, truth, vis);
+    s = make_scene(&d);
+    lab = malloc(sizeof(int) * (size_t)N * 3);
+    gcut_scene_set_option(s, GCUT_SCENE_PAIRS, GCUT_PAIRS_STAR);
+    CHECK(gcut_scene_multicam(s, lab, &e) == GCUT_OK, "multicam rds: %s", gcut_scene_errmsg(s));
+    CHECK(gcut__mc_violations(s, lab) == 0, "multicam rds visibility");
+    sc = rds_score(&d, truth, vis, lab, &n);
+    printf("random-dot stereogram, multicam (3 views): %.2f%% of %ld pixels exact\n", sc, n);
+    CHECK(sc >= 99.0, "multicam rds %.2f%% < 99%%", sc);
+    gcut_scene_free(s);
+    free_images(&d);
+    free(truth); free(disp); free(vis); free(lab);
+}
+
+static void test_bad(void)
+{
+    gcut_scene *s = NULL;
+    unsigned char img[12] = {0};
+    const unsigned char *im[2];
+    double off[2] = {0, -1}, nan = 0.0;
+    int disp[4];
+    nan /= nan;
+    im[0] = img; im[1] = img;
+    CHECK(gcut_scene_create(NULL, 2, 2, 2, 3, im, off, 2, NULL) == GCUT_EINVAL, "NULL out");
+    CHECK(gcut_scene_create(&s, 1, 2, 2, 3, im, off, 2, NULL) == GCUT_EINVAL, "1 view");
+    CHECK(gcut_scene_create(&s, 2, 0, 2, 3, im, off, 2, NULL) == GCUT_EINVAL, "width 0");
+    CHECK(gcut_scene_create(&s, 2, 2, 2, 2, im, off, 2, NULL) == GCUT_EINVAL, "2 channels");
+    CHECK(gcut_scene_create(&s, 2, 2, 2, 3, im, off, 0, NULL) == GCUT_EINVAL, "0 labels");
+    off[1] = nan;
+    CHECK(gcut_scene_create(&s, 2, 2, 2, 3, im, off, 2, NULL) == GCUT_EINVAL, "NaN offset");
+    off[1] = -1;
+    CHECK(gcut_scene_create(&s, 2, 100000, 100000, 3, im, off, 4000, NULL) == GCUT_EOVERFLOW, "huge");
+    CHECK(gcut_scene_create(&s, 2, 2, 2, 3, im, off, 2, NULL) == GCUT_OK, "create");
+    CHECK(gcut_scene_set_option(s, 999, 1) == GCUT_EINVAL, "option");
+    CHECK(gcut_scene_set_option(s, GCUT_SCENE_K, nan) == GCUT_EINVAL, "NaN option");
+    CHECK(gcut_scene_set_option(s, GCUT_SCENE_DATA_POWER, 3) == GCUT_EINVAL, "power");
+    CHECK(gcut_scene_set_option(s, GCUT_SCENE_PAIRS, 7) == GCUT_EINVAL, "pairs");
+    CHECK(gcut_scene_kz2(s, NULL, NULL, NULL) == GCUT_EINVAL, "NULL disp");
+    CHECK(gcut_scene_kz2(s, disp, NULL, NULL) == GCUT_OK, "kz2 on flat: %s", gcut_scene_errmsg(s));
+    gcut_scene_free(s);
+    gcut_scene_free(NULL);
+    CHECK(strlen(gcut_scene_errmsg(NULL)) > 0, "errmsg NULL");
+}
+
+int main(int argc, char **argv)
+{
+    int n = argc > 1 ? atoi(argv[1]) : 150;
+    rs = argc > 2 ? strtoul(argv[2], NULL, 10) : 12345;
+    test_bad();
+    test_costs();
+    test_kz2_moves(n);
+    test_mc_moves(n);
+    test_runs(n / 3 + 1);
+    test_rds();
+    if (failures) { printf("test_models: %d FAILURES\n", failures); return 1; }
+    printf("test_models: all passed\n");
+    return 0;
+}
