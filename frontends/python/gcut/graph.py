@@ -183,7 +183,7 @@ class Graph(object):
         the same reverse capacity (else 0).  structure None: 4-connected (2-D)
         / 6-connected (3-D) as in PyMaxflow: vonNeumann_structure(ndim,
         directed=symmetric).  `periodic` (bool or one per axis) wraps borders.
-        Edges are added node-major (all edges of node p together)."""
+        Edges are added offset by offset (one bulk call per structure entry)."""
         nodeids = np.asarray(nodeids)
         nd = nodeids.ndim
         shape = nodeids.shape
@@ -207,30 +207,37 @@ class Graph(object):
         if not offs or nodeids.size == 0:
             return
         ids = as_index(nodeids, "add_grid_edges: nodeids").reshape(shape)
-        k = len(offs)
-        J = np.empty(shape + (k,), dtype=_ffi.index_dtype)
-        C = np.empty(shape + (k,), dtype=np.float64)
-        M = np.ones(shape + (k,), dtype=bool)
-        for t, (o, s) in enumerate(offs):
-            J[..., t] = np.roll(ids, tuple(-v for v in o), axis=tuple(range(nd)))
-            np.multiply(w, s, out=C[..., t])
+        # one bulk call per offset: sources = the nodes whose p + o is inside
+        # the grid (or wraps, on periodic axes); no per-element work in Python
+        for o, sv in offs:
+            src, dst = [], []
             for ax, v in enumerate(o):
-                if v == 0 or per[ax]:
-                    continue
-                sl = [slice(None)] * nd + [t]
-                sl[ax] = slice(shape[ax] - v, None) if v > 0 else slice(None, -v)
-                M[tuple(sl)] = False
-        if M.all():
-            jj = J.reshape(-1)
-            cc = C.reshape(-1)
-            ii = np.repeat(ids.reshape(-1), k)
-        else:
-            jj = J[M]
-            cc = C[M]
-            ii = np.broadcast_to(ids[..., None], M.shape)[M]
-        ii = np.ascontiguousarray(ii)
-        rr = cc if symmetric else np.zeros_like(cc)
-        self._add_edges_raw(ii, jj, cc, rr)
+                n = shape[ax]
+                if per[ax] or v == 0:
+                    src.append(slice(None))
+                    dst.append(slice(None))
+                elif abs(v) >= n:
+                    src = None
+                    break
+                elif v > 0:
+                    src.append(slice(0, n - v))
+                    dst.append(slice(v, n))
+                else:
+                    src.append(slice(-v, n))
+                    dst.append(slice(0, n + v))
+            if src is None:
+                continue
+            src, dst = tuple(src), tuple(dst)
+            if any(per[ax] and v != 0 for ax, v in enumerate(o)):
+                # rolled[x] = ids[(x + o) mod shape]; src keeps non-periodic axes inside
+                jj = np.roll(ids, tuple(-v for v in o), axis=tuple(range(nd)))[src]
+            else:
+                jj = ids[dst]
+            ii = np.ascontiguousarray(ids[src]).reshape(-1)
+            jj = np.ascontiguousarray(jj).reshape(-1)
+            cc = np.multiply(w[src], sv).reshape(-1)
+            rr = cc if symmetric else np.zeros_like(cc)
+            self._add_edges_raw(ii, jj, np.ascontiguousarray(cc), np.ascontiguousarray(rr))
 
     def set_edge_capacity(self, edge, capacity, rcapacity):
         """New absolute capacities of edge id `edge` (before or after maxflow)."""
