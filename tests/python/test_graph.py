@@ -6,10 +6,50 @@ import pytest
 import gcut
 from gcut.compat import maxflow as gcut_maxflow
 
-nx = pytest.importorskip("networkx")
+try:
+    import networkx as nx
+except ImportError:          # fall back on the Edmonds-Karp below
+    nx = None
+
+
+def ek_flow(n, edges, tedges):
+    """Independent oracle without networkx: Edmonds-Karp on a dense matrix."""
+    N = n + 2
+    s, t = n, n + 1
+    cap = np.zeros((N, N))
+    for i, j, c, r in edges:
+        cap[i, j] += c
+        cap[j, i] += r
+    for i, (a, b) in enumerate(tedges):
+        cap[s, i] += a
+        cap[i, t] += b
+    flow = 0.0
+    while True:
+        prev = [-1] * N
+        prev[s] = s
+        q = [s]
+        for u in q:
+            for v in np.flatnonzero(cap[u] > 0):
+                if prev[v] < 0:
+                    prev[v] = u
+                    q.append(v)
+        if prev[t] < 0:
+            return flow
+        b, v = np.inf, t
+        while v != s:
+            b = min(b, cap[prev[v], v])
+            v = prev[v]
+        v = t
+        while v != s:
+            cap[prev[v], v] -= b
+            cap[v, prev[v]] += b
+            v = prev[v]
+        flow += b
 
 
 def nx_flow(n, edges, tedges):
+    if nx is None:
+        return ek_flow(n, edges, tedges)
     G = nx.DiGraph()
     G.add_nodes_from(["s", "t"] + list(range(n)))
 
@@ -132,7 +172,22 @@ def test_reuse_trees_equals_fresh_solve():
         assert f1 == h.maxflow(), step
 
 
-maxflow = pytest.importorskip("maxflow")
+def test_oracles_agree():
+    rng = np.random.default_rng(42)
+    for _ in range(10):
+        n = 8
+        edges = [(int(a), int(b), float(c), float(d)) for a, b, c, d in
+                 zip(rng.integers(0, n, 20), rng.integers(0, n, 20),
+                     rng.integers(0, 9, 20), rng.integers(0, 9, 20)) if a != b]
+        ts = rng.integers(0, 9, (n, 2)).astype(float)
+        if nx is not None:
+            assert ek_flow(n, edges, ts) == nx_flow(n, edges, ts)
+
+
+try:
+    import maxflow
+except ImportError:
+    maxflow = None
 
 
 def both(shape, build):
@@ -147,6 +202,7 @@ def both(shape, build):
     return out
 
 
+@pytest.mark.skipif(maxflow is None, reason="PyMaxflow not installed")
 @pytest.mark.parametrize("seed", range(12))
 def test_grid_helpers_vs_pymaxflow(seed):
     rng = np.random.default_rng(seed)
@@ -210,3 +266,48 @@ def test_pymaxflow_docstring_example():
     g.add_tedge(nodes[1], 9, 4)
     assert g.maxflow() == 8
     assert list(g.get_grid_segments(nodes)) == [True, False]
+
+
+@pytest.mark.parametrize("seed", range(16))
+def test_grid_edges_vs_explicit_loops(seed):
+    """add_grid_edges/add_grid_tedges equal the graph written out node by node
+    (PyMaxflow's documented semantics), solved by the independent oracle."""
+    rng = np.random.default_rng(300 + seed)
+    nd = 2 if seed < 12 else 3
+    shape = tuple(int(v) for v in rng.integers(2, 6 if nd == 2 else 4, nd))
+    size = 3 if seed % 3 else 5
+    structure = rng.integers(0, 3, (size,) * nd).astype(float)
+    symmetric = bool(seed % 2)
+    periodic = [bool(v) for v in rng.integers(0, 2, nd)] if seed % 4 == 3 else False
+    weights = rng.integers(0, 5, shape).astype(float)
+    src = rng.integers(0, 20, shape).astype(float)
+    snk = rng.integers(0, 20, shape).astype(float)
+    g = gcut.Graph()
+    ids = g.add_grid_nodes(shape)
+    g.add_grid_edges(ids, weights, structure, symmetric, periodic)
+    g.add_grid_tedges(ids, src, snk)
+    per = np.broadcast_to(np.asarray(periodic, bool), (nd,))
+    c = np.array(structure.shape) // 2
+    edges = []
+    for p in np.ndindex(shape):
+        for o in np.ndindex(structure.shape):
+            s = structure[o]
+            off = np.array(o) - c
+            if s == 0 or not off.any():
+                continue
+            q = np.array(p) + off
+            ok = True
+            for ax in range(nd):
+                if per[ax]:
+                    q[ax] %= shape[ax]
+                elif not 0 <= q[ax] < shape[ax]:
+                    ok = False
+            if not ok:
+                continue
+            cap = weights[p] * s
+            a, b = int(ids[p]), int(ids[tuple(q)])
+            if a != b:
+                edges.append((a, b, cap, cap if symmetric else 0.0))
+    want = nx_flow(ids.size, edges, np.c_[src.ravel(), snk.ravel()])
+    assert g.maxflow() == want
+    assert g.get_edge_count() == len(edges)
