@@ -311,3 +311,31 @@ def test_grid_edges_vs_explicit_loops(seed):
     want = nx_flow(ids.size, edges, np.c_[src.ravel(), snk.ravel()])
     assert g.maxflow() == want
     assert g.get_edge_count() == len(edges)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_fastmin_grid_moves(seed):
+    """compat.maxflow.aexpansion_grid / abswap_grid: never above the start, equal
+    to the optimum for two labels, and close to PyMaxflow's fastmin."""
+    rng = np.random.default_rng(700 + seed)
+    shape = tuple(int(v) for v in rng.integers(3, 9, 2 if seed < 7 else 3))
+    L = 2 if seed % 3 == 0 else int(rng.integers(3, 6))
+    unary = rng.integers(0, 20, shape + (L,)).astype(float)
+    a, b = np.meshgrid(np.arange(L), np.arange(L))
+    binary = np.minimum(np.abs(a - b), 2) * 4.0
+    start = np.argmin(unary, axis=-1)
+    e0 = gcut_maxflow.energy_of_grid_labeling(unary, binary, start)
+    for fn in (gcut_maxflow.aexpansion_grid, gcut_maxflow.abswap_grid):
+        lab = start.copy()
+        out = fn(unary, binary, labels=lab)
+        assert out is lab and lab.shape == shape
+        e = gcut_maxflow.energy_of_grid_labeling(unary, binary, lab)
+        assert e <= e0
+        if maxflow is not None:
+            ref = getattr(maxflow.fastmin, fn.__name__)(unary, binary)
+            e_ref = maxflow.fastmin.energy_of_grid_labeling(unary, binary, ref)
+            assert gcut_maxflow.energy_of_grid_labeling(unary, binary, ref) == e_ref
+            if L == 2:
+                assert e == e_ref
+            else:
+                assert e <= 1.25 * e_ref

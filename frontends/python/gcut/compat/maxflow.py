@@ -13,6 +13,7 @@ returns an int flow.  Differences: negative or NaN edge capacities and unknown
 node ids raise gcut exceptions; get_edge_count counts
 arcs (two per edge) as PyMaxflow does, gcut.Graph counts edges (PyMaxflow accepts negative capacities silently);
 get_nx_graph and copy are not provided; periodic grids are supported.
+fastmin.aexpansion_grid / abswap_grid run libgcut's multi-label optimizers.
 """
 
 import numpy as np
@@ -76,3 +77,62 @@ class GraphInt(_Compat):
 
 
 Graph = {int: GraphInt, float: GraphFloat}
+
+
+# ---- maxflow.fastmin: alpha-expansion / alpha-beta swap on grids ----------------
+
+def energy_of_grid_labeling(unary, binary, labels):
+    """sum_p unary[p, l_p] + sum over von Neumann neighbours of binary[l_p, l_q]."""
+    unary, binary, labels = np.asarray(unary), np.asarray(binary), np.asarray(labels)
+    e = np.take_along_axis(unary, labels[..., None].astype(np.intp), axis=-1).sum()
+    for ax in range(labels.ndim):
+        a = np.take(labels, range(1, labels.shape[ax]), axis=ax)
+        b = np.take(labels, range(0, labels.shape[ax] - 1), axis=ax)
+        e += binary[a, b].sum()
+    return e
+
+
+def _grid_move(unary, binary, max_cycles, labels, optimizer):
+    from ..mrf import MRF
+    unary = np.asarray(unary)
+    if unary.ndim == 0:
+        raise ValueError("The unary term cannot be a scalar")
+    shape, L = unary.shape[:-1], unary.shape[-1]
+    if len(shape) > 3:
+        raise ValueError("gcut grids have at most 3 dimensions, got %d" % len(shape))
+    if labels is None:
+        labels = np.argmin(unary, axis=-1)
+    elif labels.shape != shape:
+        raise ValueError("labels has shape %r, the grid %r" % (labels.shape, shape))
+    dims = tuple(reversed(shape)) if shape else (1,)
+    m = MRF(int(np.prod(shape)), int(L))
+    try:
+        m.set_data_costs(unary.reshape(-1, L))
+        m.set_smooth_table(np.asarray(binary, dtype=np.float64))
+        m.set_grid(dims, 6 if len(shape) == 3 else 4)
+        m.set_labels(labels.reshape(-1))
+        m.optimize(optimizer, max_cycles=max_cycles, seed=0)
+        labels[...] = m.get_labels().reshape(shape)
+    finally:
+        m.close()
+    return labels
+
+
+def aexpansion_grid(unary, binary, max_cycles=None, labels=None):
+    """PyMaxflow's fastmin.aexpansion_grid: unary (S1, ..., SN, L), binary (L, L)
+    (a metric), von Neumann neighbourhood; labels (if given) are updated in place."""
+    return _grid_move(unary, binary, max_cycles, labels, "expansion")
+
+
+def abswap_grid(unary, binary, max_cycles=None, labels=None):
+    """PyMaxflow's fastmin.abswap_grid (binary a semimetric)."""
+    return _grid_move(unary, binary, max_cycles, labels, "swap")
+
+
+class fastmin(object):     # `maxflow.fastmin.aexpansion_grid` spelling
+    aexpansion_grid = staticmethod(aexpansion_grid)
+    abswap_grid = staticmethod(abswap_grid)
+    energy_of_grid_labeling = staticmethod(energy_of_grid_labeling)
+
+
+__all__ += ["aexpansion_grid", "abswap_grid", "energy_of_grid_labeling", "fastmin"]
