@@ -10,6 +10,8 @@ weights, and t-links add_grid_tedges(nodeids, img, 255 - img).
     python3 scripts/bench_pymaxflow_build.py [--size 2048] [--repeat 1]
 
 Prints a Markdown table (build seconds, solve seconds, flow) and the ratios.
+"build" ends when the library holds the whole graph (for gcut after
+Graph.flush(), which passes the t-links summed in numpy to the C library).
 """
 import argparse
 import os
@@ -38,6 +40,8 @@ def run(mod, img, w):
     ids = g.add_grid_nodes(img.shape)
     g.add_grid_edges(ids, weights=w, symmetric=True)
     g.add_grid_tedges(ids, img, 255.0 - img)
+    if hasattr(g, "flush"):     # gcut sums t-links in numpy; hand them to C inside "build"
+        g.flush()
     t1 = time.perf_counter()
     flow = g.maxflow()
     t2 = time.perf_counter()
@@ -64,13 +68,15 @@ def main():
             print("PyMaxflow not installed: gcut only", file=sys.stderr)
     img, w = make_problem(a.size)
     res = {}
-    for name, mod in peers:
-        best = None
-        for _ in range(a.repeat):
+    for _ in range(a.repeat):            # interleaved, so both see the same machine load
+        for name, mod in peers:
             r = run(mod, img, w)
-            if best is None or r["build"] + r["solve"] < best["build"] + best["solve"]:
-                best = r
-        res[name] = best
+            best = res.get(name)
+            if best is None:
+                res[name] = r
+            else:                        # fastest of the repeats, per phase
+                for k in ("build", "solve", "segments"):
+                    best[k] = min(best[k], r[k])
     print("Graph: %dx%d 4-connected grid, %d nodes, %d edges (2-core Debian 12 VM)"
           % (a.size, a.size, a.size * a.size, 2 * a.size * (a.size - 1)))
     print()

@@ -339,3 +339,20 @@ def test_fastmin_grid_moves(seed):
                 assert e == e_ref
             else:
                 assert e <= 1.25 * e_ref
+
+
+def test_flush_then_maxflow_same_flow():
+    rng = np.random.default_rng(8)
+    for flush in (False, True):
+        g = gcut.Graph()
+        ids = g.add_grid_nodes((9, 7))
+        g.add_grid_edges(ids, rng.integers(0, 5, (9, 7)).astype(float), symmetric=True)
+        g.add_grid_tedges(ids, rng.integers(-3, 9, (9, 7)), rng.integers(-3, 9, (9, 7)))
+        if flush:
+            g.flush()
+            g.flush()
+        f = g.maxflow()
+        if not flush:
+            ref = f
+        rng = np.random.default_rng(8)
+    assert f == ref

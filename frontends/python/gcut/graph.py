@@ -341,6 +341,11 @@ class Graph(object):
         return float(np.sum(m)) if n else 0.0
 
     # ---- solving --------------------------------------------------------------------
+    def flush(self):
+        """Hand the terminal capacities summed so far to the library now (maxflow()
+        does it anyway; calling it first lets a caller time building separately)."""
+        self._push_terminals()
+
     def maxflow(self, reuse_trees=False):
         """Compute the maximum flow (= minimum cut capacity) and return it.
         reuse_trees: re-solve from the previous flow (Kohli-Torr), visiting only
