@@ -41,3 +41,35 @@ demo-run: $(CLI_BIN)
 	@printf 'error vs data/tsukuba/groundtruth.png, %% of nonocc pixels with |d - d_true| > 1: '
 	@$(CLI_BIN) compare $(DEMO_DIR)/tsukuba_disp.png data/tsukuba/groundtruth.png \
 	    --mask data/tsukuba/nonocc.png --est-scale 16 --truth-scale 16
+
+# ---- camera-set parser fuzz target (tests/fuzz/fuzz_cameras.cpp) -------------------
+# Replay of its corpus in `make test`; under ASan+UBSan in `make check-sanitize`;
+# `make fuzz-cameras [FUZZ_SECONDS=60]` fuzzes it with libFuzzer (clang).
+FUZZ_CAM_SRC := tests/fuzz/fuzz_cameras.cpp frontends/cli/cameras.cpp frontends/cli/cli_util.cpp
+FUZZ_CAM_FLAGS := -std=c++17 $(WARN) -g -Ifrontends/cli -Ilibgc/include -isystem /usr/include/eigen3
+
+$(BUILD)/tests/fuzz_cameras_replay: $(FUZZ_CAM_SRC) tests/fuzz/regression_driver.c frontends/cli/cameras.hpp
+	@mkdir -p $(@D)
+	$(CC) -O1 -g -c tests/fuzz/regression_driver.c -o $@.driver.o
+	$(CXX) $(FUZZ_CAM_FLAGS) -O1 -o $@ $(FUZZ_CAM_SRC) $@.driver.o
+
+$(BUILD)/tests/fuzz_cameras_replay_san: $(FUZZ_CAM_SRC) tests/fuzz/regression_driver.c frontends/cli/cameras.hpp
+	@mkdir -p $(@D)
+	$(CC) -O1 -g -fsanitize=address,undefined -c tests/fuzz/regression_driver.c -o $@.driver.o
+	$(CXX) $(FUZZ_CAM_FLAGS) -O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+	    -o $@ $(FUZZ_CAM_SRC) $@.driver.o
+
+.PHONY: fuzz-cameras-replay sanitize-cameras fuzz-cameras
+fuzz-cameras-replay: $(BUILD)/tests/fuzz_cameras_replay
+	@$< tests/fuzz/corpus/fuzz_cameras >/dev/null && echo "fuzz-cameras-replay: corpus OK"
+sanitize-cameras: $(BUILD)/tests/fuzz_cameras_replay_san
+	@$< tests/fuzz/corpus/fuzz_cameras >/dev/null && echo "sanitize-cameras: corpus OK under ASan+UBSan"
+TEST_TARGETS += fuzz-cameras-replay
+SANITIZE_TARGETS += sanitize-cameras
+
+FUZZ_SECONDS ?= 60
+fuzz-cameras:
+	@mkdir -p $(BUILD)/fuzz/fuzz_cameras/corpus
+	clang++ $(FUZZ_CAM_FLAGS) -O1 -fsanitize=fuzzer,address,undefined -o $(BUILD)/fuzz/fuzz_cameras/fuzz_cameras $(FUZZ_CAM_SRC)
+	cp -r tests/fuzz/corpus/fuzz_cameras/. $(BUILD)/fuzz/fuzz_cameras/corpus/
+	$(BUILD)/fuzz/fuzz_cameras/fuzz_cameras -max_total_time=$(FUZZ_SECONDS) -max_len=8192 $(BUILD)/fuzz/fuzz_cameras/corpus

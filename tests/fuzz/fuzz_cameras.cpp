@@ -3,9 +3,9 @@
 // with a "name:line:col: message"; anything else (crash, other exception,
 // sanitizer report) is a bug.  Parsed sets also go through the geometry helpers.
 //
-// Built with clang++ -fsanitize=fuzzer,address,undefined by `make fuzz-cameras`
-// (mk/cli.mk); with -DGCUT_FUZZ_REPLAY it gets a main() that replays corpus
-// files and folders, which `make test` runs.
+// Fuzzed by scripts/ci-fuzz.sh (extra sources in fuzz_cameras.flags) or
+// `make fuzz-cameras`; `make test` replays the corpus through
+// tests/fuzz/regression_driver.c (mk/cli.mk: fuzz-cameras-replay).
 #include "cameras.hpp"
 #include "cli_util.hpp"
 
@@ -35,38 +35,3 @@ extern "C" int LLVMFuzzerTestOneInput(const unsigned char *data, size_t size) {
     }
     return 0;
 }
-
-#ifdef GCUT_FUZZ_REPLAY
-#include <dirent.h>
-#include <sys/stat.h>
-#include <vector>
-
-static int replay(const std::string &path) {
-    struct stat st;
-    if (stat(path.c_str(), &st) != 0) {
-        std::fprintf(stderr, "cannot open %s\n", path.c_str());
-        return 1;
-    }
-    if (S_ISDIR(st.st_mode)) {
-        DIR *d = opendir(path.c_str());
-        if (!d) return 1;
-        std::vector<std::string> names;
-        while (struct dirent *e = readdir(d))
-            if (e->d_name[0] != '.') names.push_back(path + "/" + e->d_name);
-        closedir(d);
-        int rc = 0;
-        for (const std::string &n : names) rc |= replay(n);
-        return rc;
-    }
-    std::string data = gcli::read_file(path);
-    LLVMFuzzerTestOneInput(reinterpret_cast<const unsigned char *>(data.data()), data.size());
-    return 0;
-}
-
-int main(int argc, char **argv) {
-    int rc = 0, n = 0;
-    for (int i = 1; i < argc; ++i, ++n) rc |= replay(argv[i]);
-    if (rc == 0) std::printf("fuzz_cameras: replayed %d path(s) OK\n", n);
-    return rc;
-}
-#endif
