@@ -80,6 +80,11 @@ ALL_TARGETS += $(STREAM_GEN_STAMP) $(BUILD)/bin/gcut-stream
 STREAM_TEST_BINS := $(BUILD)/bin/gcut-stream $(BUILD)/tests/stream_c_subscriber \
                     $(BUILD)/tests/stream_direct $(BUILD)/tests/stream_decode_fuzz
 
+# the oracle is `gcut run` when the CLI is part of the build
+ifdef CLI_BIN
+STREAM_TEST_BINS += $(CLI_BIN)
+endif
+
 .PHONY: test-stream stream-sanitize
 test-stream: $(STREAM_TEST_BINS)
 	@$(BUILD)/tests/stream_decode_fuzz 200000
@@ -99,6 +104,7 @@ stream-sanitize: $(BUILD)/tests/stream_decode_fuzz_asan $(STREAM_TEST_BINS)
 	@BUILD=$(BUILD) PYTHON=$(PYTHON) tests/stream/valgrind.sh
 
 SANITIZE_TARGETS += stream-sanitize
+TEST_TARGETS += test-stream
 
 $(BUILD)/tests/stream_direct: tests/stream/direct.cpp $(BUILD)/obj/stream/compute.o $(LIB_A)
 	@mkdir -p $(@D)

@@ -182,8 +182,8 @@ badinput_file() {
 }
 
 run() { # NAME FUNC [ARGS]
-  local name=$1; shift
-  if "$@"; then pass "$name"; else fail "$name"; fi
+  local name=$1 t0=$SECONDS; shift
+  if "$@"; then pass "$name ($((SECONDS - t0)) s)"; else fail "$name"; fi
 }
 if [ "$MODE" = netns ]; then
   run "roundtrip (C + Python subscribers, udpm in a private netns)" roundtrip_netns
