@@ -4,6 +4,7 @@
 #   TEST_CORE_N=100000 make test-core   more random graphs
 #   make test-core-sanitize    the same under ASan+UBSan (reduced) and valgrind (reduced)
 #   make test-core-index64     the core tests with 64-bit ids (GCUT_INDEX64), reduced counts
+#   make test-core-csr         the core tests with the CSR arc layout (GCUT_ARCS_CSR), reduced
 
 TEST_CORE_N ?= 12000
 CORE_TEST_CFLAGS := -std=c99 -Wall -Wextra $(OPTFLAGS) $(DEFS) -Ilibgc/include -Ilibgc/src
@@ -50,11 +51,20 @@ $(BUILD)/tests/idx64/%: tests/core/%.c tests/oracle/ek.c $(CORE_OWN_SRC) $(CORE_
 	@mkdir -p $(@D)
 	$(CC) $(CORE_TEST_CFLAGS) -DGCUT_INDEX64 -o $@ $< tests/oracle/ek.c $(CORE_OWN_SRC) -lm
 
-.PHONY: test-core test-core-sanitize test-core-index64
+# The alternative CSR arc layout (-DGCUT_ARCS_CSR, see graph_internal.h), reduced.
+$(BUILD)/tests/csr/%: tests/core/%.c tests/oracle/ek.c $(CORE_OWN_SRC) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_CFLAGS) -DGCUT_ARCS_CSR -o $@ $< tests/oracle/ek.c $(CORE_OWN_SRC) -lm
+
+.PHONY: test-core test-core-sanitize test-core-index64 test-core-csr
 test-core-index64: $(BUILD)/tests/idx64/test_maxflow $(BUILD)/tests/idx64/test_graph_api $(BUILD)/tests/idx64/test_dimacs
 	$(BUILD)/tests/idx64/test_maxflow 2000 5
 	$(BUILD)/tests/idx64/test_graph_api
 	$(BUILD)/tests/idx64/test_dimacs tests/core/dimacs $(BUILD)/tests/idx64/test_dimacs.cut
+
+test-core-csr: $(BUILD)/tests/csr/test_maxflow $(BUILD)/tests/csr/test_graph_api
+	$(BUILD)/tests/csr/test_maxflow 3000 6
+	$(BUILD)/tests/csr/test_graph_api
 
 test-core: $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/fuzz_dimacs_replay \
            $(BUILD)/tests/test_graph_api $(LIB_SO)
@@ -77,7 +87,7 @@ test-core-sanitize: $(BUILD)/tests/test_maxflow_san $(BUILD)/tests/test_maxflow 
 	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_dimacs tests/core/dimacs $(BUILD)/tests/test_dimacs_vg.cut
 
 ALL_TARGETS += $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/test_graph_api $(BUILD)/tests/fuzz_dimacs_replay
-TEST_TARGETS += test-core test-core-index64
+TEST_TARGETS += test-core test-core-index64 test-core-csr
 SANITIZE_TARGETS += test-core-sanitize
 
 # Timing driver for tests/core/bench_vs_pymaxflow.py (not part of make test).

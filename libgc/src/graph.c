@@ -248,7 +248,11 @@ gcut_status gcut_graph_add_nodes(gcut_graph *g, gcut_index n, gcut_index *first)
     st = grow_array(g, (void **)&g->nodes, &g->node_cap, old + n + 1, GCUT_INDEX_MAX,
                     sizeof(gcut__node), "add_nodes");
     if (st != GCUT_OK) return st;
+#ifndef GCUT_ARCS_CSR
+    end = NONE;
+#else
     end = g->csr ? 2 * g->n_edges : 0;
+#endif
     for (i = old; i <= old + n; i++) {
         gcut__node *p = &g->nodes[i];
         p->tr_cap = 0;
@@ -310,6 +314,11 @@ gcut_status gcut__graph_finalize(gcut_graph *g)
     size_t bytes;
 
     if (g->csr) return GCUT_OK;
+#ifndef GCUT_ARCS_CSR
+    (void)n; (void)m; (void)i; (void)e; (void)t; (void)p; (void)q; (void)nodes; (void)old;
+    (void)arcs; (void)st; (void)bytes;
+    return GCUT_OK;
+#else
     st = grow_array(g, (void **)&g->edge_pos, &g->edge_pos_cap, g->n_edges > 0 ? g->n_edges : 1,
                     GCUT_INDEX_MAX, sizeof(gcut_index), "maxflow");
     if (st != GCUT_OK) return st;
@@ -319,34 +328,31 @@ gcut_status gcut__graph_finalize(gcut_graph *g)
         st = gcut__graph_realloc(g, (void **)&arcs, 0, bytes, "maxflow");
         if (st != GCUT_OK) return st;
     }
-    /* counting sort of the arcs by tail; tail(a) = head(a ^ 1) in EDGE form */
-    for (i = 0; i <= n; i++) nodes[i].first = 0;
-    for (e = 0; e < m; e += 2) {
-        nodes[old[e].head].first++;
-        nodes[old[e + 1].head].first++;
-    }
+    /* counting sort of the arcs by tail.  In EDGE form node.first holds the
+     * out-degree (kept by put_edge); turn it into the END of each node's range,
+     * then fill each range backwards walking the edges backwards, which leaves
+     * node.first at the start of the range and keeps the arcs in edge order. */
     t = 0;
     for (i = 0; i < n; i++) {
-        gcut_index c = nodes[i].first;
+        t += nodes[i].first;
         nodes[i].first = t;
-        t += c;
     }
     nodes[n].first = m;
-    for (e = 0; e < g->n_edges; e++) {
+    for (e = g->n_edges - 1; e >= 0; e--) {
         const gcut__arc *fa = &old[2 * e], *ra = &old[2 * e + 1];
-        p = nodes[ra->head].first++; /* forward arc leaves ra->head */
-        q = nodes[fa->head].first++;
+        p = --nodes[ra->head].first; /* the forward arc leaves ra->head */
+        q = --nodes[fa->head].first;
         arcs[p].head = fa->head; arcs[p].aux = q; arcs[p].r_cap = fa->r_cap;
         arcs[q].head = ra->head; arcs[q].aux = p; arcs[q].r_cap = ra->r_cap;
         g->edge_pos[e] = p;
     }
-    for (i = n - 1; i >= 1; i--) nodes[i].first = nodes[i - 1].first;
-    if (n > 0) nodes[0].first = 0;
-    for (i = 0; i < n; i++) {
-        gcut_index pa = nodes[i].parent;
-        if (pa >= 0) {
-            p = g->edge_pos[pa >> 1];
-            nodes[i].parent = (pa & 1) ? arcs[p].aux : p;
+    if (g->ever_solved || g->solved) {
+        for (i = 0; i < n; i++) {
+            gcut_index pa = nodes[i].parent;
+            if (pa >= 0) {
+                p = g->edge_pos[pa >> 1];
+                nodes[i].parent = (pa & 1) ? arcs[p].aux : p;
+            }
         }
     }
     gcut__free(&g->mem, old, (size_t)g->arc_cap * sizeof(gcut__arc));
@@ -354,6 +360,7 @@ gcut_status gcut__graph_finalize(gcut_graph *g)
     g->arc_cap = m;
     g->csr = 1;
     return GCUT_OK;
+#endif
 }
 
 /* CSR -> EDGE form (before adding edges to a solved graph), into a new array
@@ -379,6 +386,7 @@ static gcut_status unfinalize(gcut_graph *g, gcut_index new_cap, const char *wha
     for (i = 0; i < n; i++) {
         p = g->nodes[i].parent;
         if (p >= 0) g->nodes[i].parent = old[p].aux;
+        g->nodes[i].first = g->nodes[i + 1].first - g->nodes[i].first; /* out-degree */
     }
     gcut__free(&g->mem, old, (size_t)g->arc_cap * sizeof(gcut__arc));
     g->arcs = arcs;
@@ -396,7 +404,11 @@ gcut_status gcut__graph_solver_buffers(gcut_graph *g)
 /* Arc indices of edge e in the current form. */
 static void edge_arcs(const gcut_graph *g, gcut_index e, gcut_index *fa, gcut_index *ra)
 {
+#ifndef GCUT_ARCS_CSR
+    if (0) {
+#else
     if (g->csr) {
+#endif
         *fa = g->edge_pos[e];
         *ra = g->arcs[*fa].aux;
     } else {
@@ -496,11 +508,20 @@ static void put_edge(gcut_graph *g, gcut_index i, gcut_index j, double cap, doub
 {
     gcut_index e = g->n_edges, a = 2 * e;
     g->arcs[a].head = j;
-    g->arcs[a].aux = 0;
     g->arcs[a].r_cap = cap;
     g->arcs[a + 1].head = i;
-    g->arcs[a + 1].aux = 0;
     g->arcs[a + 1].r_cap = rev;
+#ifndef GCUT_ARCS_CSR
+    g->arcs[a].aux = g->nodes[i].first;
+    g->nodes[i].first = a;
+    g->arcs[a + 1].aux = g->nodes[j].first;
+    g->nodes[j].first = a + 1;
+#else
+    g->arcs[a].aux = 0;
+    g->arcs[a + 1].aux = 0;
+    g->nodes[i].first++; /* EDGE form: out-degrees, for gcut__graph_finalize */
+    g->nodes[j].first++;
+#endif
     g->ecap[e] = (cap == GCUT_INF) ? rev : cap;
     g->n_edges = e + 1;
     mark_changed(g, i);
@@ -580,8 +601,13 @@ static gcut_status check_tweights(gcut_graph *g, const char *what, size_t k, gcu
                                   double cs, double ct, int *all_int, double *abs_sum)
 {
     char where[64];
-    if (k == (size_t)-1) gcut__format(where, sizeof where, "node %ld", (long)i);
-    else gcut__format(where, sizeof where, "entry %lu (node %ld)", (unsigned long)k, (long)i);
+    int bad = (i < 0 || i >= g->n_nodes) || cs != cs || ct != ct || cs == -GCUT_INF ||
+              ct == -GCUT_INF || (!g->ever_solved && (cs < 0 || ct < 0));
+    where[0] = '\0';
+    if (bad) { /* the message is only formatted when needed */
+        if (k == (size_t)-1) gcut__format(where, sizeof where, "node %ld", (long)i);
+        else gcut__format(where, sizeof where, "entry %lu (node %ld)", (unsigned long)k, (long)i);
+    }
     if (i < 0 || i >= g->n_nodes)
         return gcut__fail(g->errmsg, GCUT_ERANGE, "%s: node %ld not in [0,%ld)%s%s", what,
                           (long)i, (long)g->n_nodes, k == (size_t)-1 ? "" : " at ",
@@ -596,11 +622,15 @@ static gcut_status check_tweights(gcut_graph *g, const char *what, size_t k, gcu
     if (*all_int && (!is_int(cs) || !is_int(ct))) *all_int = 0;
     if (*all_int) {
         *abs_sum += (cs == GCUT_INF ? 0 : fabs(cs)) + (ct == GCUT_INF ? 0 : fabs(ct));
-        if (*abs_sum >= GCUT_EXACT_LIMIT)
+        if (*abs_sum >= GCUT_EXACT_LIMIT) {
+            if (k == (size_t)-1) gcut__format(where, sizeof where, "node %ld", (long)i);
+            else gcut__format(where, sizeof where, "entry %lu (node %ld)", (unsigned long)k,
+                              (long)i);
             return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
                               "%s: %s: integer terminal capacities sum to %.17g >= 2^53: results "
                               "would not be exact",
                               what, where, *abs_sum);
+        }
     }
     return GCUT_OK;
 }
@@ -805,21 +835,24 @@ size_t gcut_graph_memory_used(const gcut_graph *g)
 /* Peak bytes of a graph built with exact hints and solved once:
  *   sizeof(gcut_graph)
  *   + (nodes + 1) * sizeof(node)        nodes (+ sentinel)
- *   + nodes * sizeof(gcut_index)        orphan buffer
+ *   + nodes * sizeof(gcut_index)        orphan buffer of the solver
  *   + 2 * edges * sizeof(arc)           arcs
- *   + edges * sizeof(double)            caller capacity per edge
- *   + edges * sizeof(gcut_index)        edge -> arc map (CSR)
- *   + 2 * edges * sizeof(arc)           the first solve sorts the arcs into a new array
- * With 32-bit ids: 36 bytes per node and 44 per edge in steady state, 76 per
- * edge at the peak of the first solve; with GCUT_INDEX64: 56, 64 and 112. */
+ *   + edges * sizeof(double)            caller capacity per edge (for flows and
+ *                                       set_edge_capacity)
+ * With 32-bit ids: 36 bytes per node and 40 per edge (20 per arc); with
+ * GCUT_INDEX64: 56 per node and 56 per edge.  (-DGCUT_ARCS_CSR builds add the
+ * edge -> arc map, edges * sizeof(gcut_index), and a second arc array while the
+ * first solve sorts the arcs.) */
 gcut_status gcut_graph_estimate_bytes(double nodes, double edges, double *bytes)
 {
     if (bytes == NULL) return GCUT_EINVAL;
     if (!(nodes >= 0) || !(edges >= 0) || nodes == GCUT_INF || edges == GCUT_INF) return GCUT_EINVAL;
     *bytes = (double)sizeof(gcut_graph) + (nodes + 1) * (double)sizeof(gcut__node) +
              nodes * (double)sizeof(gcut_index) + 2 * edges * (double)sizeof(gcut__arc) +
-             edges * (double)sizeof(double) + edges * (double)sizeof(gcut_index) +
-             2 * edges * (double)sizeof(gcut__arc);
+             edges * (double)sizeof(double);
+#ifdef GCUT_ARCS_CSR
+    *bytes += edges * (double)sizeof(gcut_index) + 2 * edges * (double)sizeof(gcut__arc);
+#endif
     return GCUT_OK;
 }
 
@@ -860,6 +893,22 @@ int gcut__graph_check(gcut_graph *g)
             }
         }
     }
+#ifndef GCUT_ARCS_CSR
+    {
+        gcut_index total = 0;
+        for (i = 0; i < n; i++)
+            for (a = nodes[i].first; a != NONE && total <= m; a = arcs[a].aux, total++)
+                if (a < 0 || a >= m || arcs[a ^ 1].head != i) {
+                    gcut__fail(g->errmsg, GCUT_EINVAL, "check: arc list of node %ld", (long)i);
+                    return -1;
+                }
+        if (total != m) {
+            gcut__fail(g->errmsg, GCUT_EINVAL, "check: arc lists hold %ld of %ld arcs", (long)total,
+                       (long)m);
+            return -1;
+        }
+    }
+#endif
     if (g->solved) {
         for (i = 0; i < n; i++) {
             gcut_index pa = nodes[i].parent;
@@ -870,7 +919,7 @@ int gcut__graph_check(gcut_graph *g)
             if (pa >= 0) {
                 gcut_index h = arcs[pa].head;
                 double cap;
-                if (g->csr && !(pa >= nodes[i].first && pa < nodes[i + 1].first)) {
+                if (arcs[GCUT__SISTER(arcs, pa)].head != i) {
                     gcut__fail(g->errmsg, GCUT_EINVAL, "check: parent arc of %ld not its own",
                                (long)i);
                     return -1;
@@ -880,8 +929,7 @@ int gcut__graph_check(gcut_graph *g)
                                (long)i);
                     return -1;
                 }
-                cap = nodes[i].is_sink ? arcs[pa].r_cap
-                                       : arcs[g->csr ? arcs[pa].aux : (pa ^ 1)].r_cap;
+                cap = nodes[i].is_sink ? arcs[pa].r_cap : arcs[GCUT__SISTER(arcs, pa)].r_cap;
                 if (!(cap > 0)) {
                     gcut__fail(g->errmsg, GCUT_EINVAL, "check: saturated parent link at %ld",
                                (long)i);

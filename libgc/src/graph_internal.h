@@ -3,7 +3,8 @@
  * checks), maxflow_bk.c (Boykov-Kolmogorov) and any further max-flow algorithm
  * (maxflow_alt.c).  Not API.
  *
- * Storage has two forms:
+ * Storage (with -DGCUT_ARCS_CSR; the default layout keeps the EDGE form, see
+ * "Arc iteration" below) has two forms:
  *
  *  EDGE form (g->csr == 0; while the graph is being built).  Edge e owns arcs
  *    2e (i->j) and 2e+1 (j->i): sister(a) == a ^ 1 and the tail of arc a is
@@ -28,6 +29,26 @@
 
 #include "gcut_internal.h"
 
+/* Arc iteration.  Two layouts (compile time):
+ *  default ("linked"): EDGE form only, never converted -- arc.aux links the
+ *    arcs leaving a node (list head node.first, end GCUT__NONE), sister(a) ==
+ *    a ^ 1.  No conversion cost at the first solve, 16 bytes per arc.
+ *  -DGCUT_ARCS_CSR: the CSR form described above (arcs of a node contiguous,
+ *    sister stored in arc.aux, edge_pos); its solve is faster on some graphs but
+ *    the conversion at the first solve costs more than it saves on 2-D grids
+ *    (tests/core/bench_vs_pymaxflow.py), so it is not the default. */
+#ifndef GCUT_ARCS_CSR
+#define GCUT__SISTER(arcs, a) ((a) ^ 1)
+#define GCUT__ARCS_END(nodes, i) GCUT__NONE
+#define GCUT__ARC_MORE(a, end) ((a) != (end))
+#define GCUT__ARC_NEXT(arcs, a) ((arcs)[a].aux)
+#else
+#define GCUT__SISTER(arcs, a) ((arcs)[a].aux)
+#define GCUT__ARCS_END(nodes, i) ((nodes)[(i) + 1].first)
+#define GCUT__ARC_MORE(a, end) ((a) < (end))
+#define GCUT__ARC_NEXT(arcs, a) ((a) + 1)
+#endif
+
 /* Special values of node.parent. */
 #define GCUT__NONE     (-1) /* free node: in no search tree                    */
 #define GCUT__TERMINAL (-2) /* child of its terminal (source if !is_sink)       */
@@ -35,15 +56,17 @@
 
 typedef struct gcut__arc {
     gcut_index head;  /* node the arc points to                                   */
-    gcut_index aux;   /* CSR form: index of the sister (reverse) arc; EDGE: unused */
+    gcut_index aux;   /* default layout: next arc leaving the same tail (GCUT__NONE
+                         ends the list); CSR form: index of the sister arc     */
     double r_cap;     /* residual capacity, >= 0 (GCUT_INF allowed)               */
 } gcut__arc;          /* 16 bytes (24 with GCUT_INDEX64)                          */
 
 typedef struct gcut__node {
     double tr_cap;     /* residual terminal capacity: > 0 from the source, < 0 to
                           the sink (the two t-links are collapsed into one value) */
-    gcut_index first;  /* CSR form: first arc leaving the node (nodes[i+1].first
-                          ends the range); EDGE form: unused                    */
+    gcut_index first;  /* default layout: first arc leaving the node (list through
+                          arc.aux).  -DGCUT_ARCS_CSR: CSR form: first arc of the
+                          range ending at nodes[i+1].first; EDGE form: out-degree */
     gcut_index parent; /* arc from this node to its parent in its search tree
                           (tree S: flow goes parent->node through sister(parent);
                           tree T: node->parent through parent), or GCUT__NONE /

@@ -139,7 +139,7 @@ static gcut_status augment(bk *s, gcut_index u, gcut_index a, gcut_index v)
             if (nodes[i].tr_cap < d) d = nodes[i].tr_cap;
             break;
         }
-        sa = arcs[pa].aux;
+        sa = GCUT__SISTER(arcs, pa);
         if (arcs[sa].r_cap < d) d = arcs[sa].r_cap;
         i = arcs[pa].head;
     }
@@ -156,7 +156,7 @@ static gcut_status augment(bk *s, gcut_index u, gcut_index a, gcut_index v)
 
     /* 2. augmenting */
     arcs[a].r_cap -= d;
-    arcs[arcs[a].aux].r_cap += d;
+    arcs[GCUT__SISTER(arcs, a)].r_cap += d;
     for (i = u;;) {
         pa = nodes[i].parent;
         if (pa == TERMINAL) {
@@ -164,7 +164,7 @@ static gcut_status augment(bk *s, gcut_index u, gcut_index a, gcut_index v)
             if (nodes[i].tr_cap == 0) orphan_path(s, i);
             break;
         }
-        sa = arcs[pa].aux;
+        sa = GCUT__SISTER(arcs, pa);
         arcs[sa].r_cap -= d;
         arcs[pa].r_cap += d;
         if (arcs[sa].r_cap == 0) orphan_path(s, i);
@@ -178,7 +178,7 @@ static gcut_status augment(bk *s, gcut_index u, gcut_index a, gcut_index v)
             break;
         }
         arcs[pa].r_cap -= d;
-        arcs[arcs[pa].aux].r_cap += d;
+        arcs[GCUT__SISTER(arcs, pa)].r_cap += d;
         if (arcs[pa].r_cap == 0) orphan_path(s, i);
         i = arcs[pa].head;
     }
@@ -209,11 +209,11 @@ static void process_orphan(bk *s, gcut_index i)
         ni->dist = 1;
         return;
     }
-    a_end = nodes[i + 1].first;
-    for (a = ni->first; a < a_end; a++) {
+    a_end = GCUT__ARCS_END(nodes, i);
+    for (a = ni->first; GCUT__ARC_MORE(a, a_end); a = GCUT__ARC_NEXT(arcs, a)) {
         j = arcs[a].head;
         if (nodes[j].parent == NONE || nodes[j].is_sink != t) continue;
-        cap = t ? arcs[a].r_cap : arcs[arcs[a].aux].r_cap;
+        cap = t ? arcs[a].r_cap : arcs[GCUT__SISTER(arcs, a)].r_cap;
         if (!(cap > 0)) continue;
         /* origin of j, with the marks */
         d = 0;
@@ -242,10 +242,10 @@ static void process_orphan(bk *s, gcut_index i)
         return;
     }
     /* no parent: i becomes free */
-    for (a = ni->first; a < a_end; a++) {
+    for (a = ni->first; GCUT__ARC_MORE(a, a_end); a = GCUT__ARC_NEXT(arcs, a)) {
         j = arcs[a].head;
         if (nodes[j].parent == NONE || nodes[j].is_sink != t) continue;
-        cap = t ? arcs[a].r_cap : arcs[arcs[a].aux].r_cap;
+        cap = t ? arcs[a].r_cap : arcs[GCUT__SISTER(arcs, a)].r_cap;
         if (cap > 0) set_active(g, nodes, j);
         k = nodes[j].parent;
         if (k >= 0 && arcs[k].head == i) orphan_fifo(s, j);
@@ -305,7 +305,7 @@ static void process_changed(bk *s, gcut_index i)
     gcut__node *nodes = s->nodes;
     gcut__arc *arcs = s->arcs;
     gcut__node *p = &nodes[i];
-    gcut_index a, a_end = nodes[i + 1].first, j, k;
+    gcut_index a, a_end = GCUT__ARCS_END(nodes, i), j, k;
     double tr = p->tr_cap, cap;
     unsigned char want = (unsigned char)(tr < 0); /* tree the t-link asks for */
 
@@ -326,7 +326,7 @@ static void process_changed(bk *s, gcut_index i)
             p->dist = 1;
         } else if (tr != 0) {
             /* in the wrong tree: its children lose their parent */
-            for (a = p->first; a < a_end; a++) {
+            for (a = p->first; GCUT__ARC_MORE(a, a_end); a = GCUT__ARC_NEXT(arcs, a)) {
                 j = arcs[a].head;
                 k = nodes[j].parent;
                 if (k >= 0 && nodes[j].is_sink == p->is_sink && arcs[k].head == i)
@@ -342,11 +342,11 @@ static void process_changed(bk *s, gcut_index i)
             orphan_fifo(s, i);
         } else {
             k = p->parent;
-            cap = p->is_sink ? arcs[k].r_cap : arcs[arcs[k].aux].r_cap;
+            cap = p->is_sink ? arcs[k].r_cap : arcs[GCUT__SISTER(arcs, k)].r_cap;
             if (!(cap > 0)) orphan_fifo(s, i);
         }
     }
-    for (a = p->first; a < a_end; a++) {
+    for (a = p->first; GCUT__ARC_MORE(a, a_end); a = GCUT__ARC_NEXT(arcs, a)) {
         j = arcs[a].head;
         if (nodes[j].parent != NONE) set_active(g, nodes, j);
     }
@@ -404,44 +404,51 @@ gcut_status gcut__maxflow_bk(gcut_graph *g, int flags, double *flow_out)
             nodes[p].next = p; /* being processed: not queued again */
         }
         contact_a = NONE;
-        a_end = nodes[p + 1].first;
-        if (!nodes[p].is_sink) {
-            for (a = nodes[p].first; a < a_end; a++) {
-                if (arcs[a].r_cap == 0) continue;
-                q = arcs[a].head;
-                if (nodes[q].parent == NONE) {
-                    nodes[q].is_sink = 0;
-                    nodes[q].parent = arcs[a].aux;
-                    nodes[q].ts = nodes[p].ts;
-                    nodes[q].dist = nodes[p].dist + 1;
-                    set_active(g, nodes, q);
-                } else if (nodes[q].is_sink) {
-                    contact_u = p; contact_a = a; contact_v = q;
-                    break;
-                } else if (nodes[q].ts <= nodes[p].ts && nodes[q].dist > nodes[p].dist) {
-                    nodes[q].parent = arcs[a].aux;
-                    nodes[q].ts = nodes[p].ts;
-                    nodes[q].dist = nodes[p].dist + 1;
+        a_end = GCUT__ARCS_END(nodes, p);
+        {
+            const int pts = nodes[p].ts;
+            const gcut_index pd = nodes[p].dist, pd1 = pd + 1;
+            gcut__node *nq;
+            if (!nodes[p].is_sink) {
+                for (a = nodes[p].first; GCUT__ARC_MORE(a, a_end); a = GCUT__ARC_NEXT(arcs, a)) {
+                    if (arcs[a].r_cap == 0) continue;
+                    q = arcs[a].head;
+                    nq = &nodes[q];
+                    if (nq->parent == NONE) {
+                        nq->is_sink = 0;
+                        nq->parent = GCUT__SISTER(arcs, a);
+                        nq->ts = pts;
+                        nq->dist = pd1;
+                        set_active(g, nodes, q);
+                    } else if (nq->is_sink) {
+                        contact_u = p; contact_a = a; contact_v = q;
+                        break;
+                    } else if (nq->ts <= pts && nq->dist > pd) {
+                        nq->parent = GCUT__SISTER(arcs, a);
+                        nq->ts = pts;
+                        nq->dist = pd1;
+                    }
                 }
-            }
-        } else {
-            for (a = nodes[p].first; a < a_end; a++) {
-                gcut_index sa = arcs[a].aux;
-                if (arcs[sa].r_cap == 0) continue;
-                q = arcs[a].head;
-                if (nodes[q].parent == NONE) {
-                    nodes[q].is_sink = 1;
-                    nodes[q].parent = sa;
-                    nodes[q].ts = nodes[p].ts;
-                    nodes[q].dist = nodes[p].dist + 1;
-                    set_active(g, nodes, q);
-                } else if (!nodes[q].is_sink) {
-                    contact_u = q; contact_a = sa; contact_v = p;
-                    break;
-                } else if (nodes[q].ts <= nodes[p].ts && nodes[q].dist > nodes[p].dist) {
-                    nodes[q].parent = sa;
-                    nodes[q].ts = nodes[p].ts;
-                    nodes[q].dist = nodes[p].dist + 1;
+            } else {
+                for (a = nodes[p].first; GCUT__ARC_MORE(a, a_end); a = GCUT__ARC_NEXT(arcs, a)) {
+                    gcut_index sa = GCUT__SISTER(arcs, a);
+                    if (arcs[sa].r_cap == 0) continue;
+                    q = arcs[a].head;
+                    nq = &nodes[q];
+                    if (nq->parent == NONE) {
+                        nq->is_sink = 1;
+                        nq->parent = sa;
+                        nq->ts = pts;
+                        nq->dist = pd1;
+                        set_active(g, nodes, q);
+                    } else if (!nq->is_sink) {
+                        contact_u = q; contact_a = sa; contact_v = p;
+                        break;
+                    } else if (nq->ts <= pts && nq->dist > pd) {
+                        nq->parent = sa;
+                        nq->ts = pts;
+                        nq->dist = pd1;
+                    }
                 }
             }
         }
