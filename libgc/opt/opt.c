@@ -1,0 +1,317 @@
+/*
+ * opt.c -- common part of the optional modules: shadow graphs, feature test, the
+ * option-driven entry point gcut_graph_maxflow_opt and memory planning.
+ */
+#define _POSIX_C_SOURCE 200112L
+#include <string.h>
+#include <time.h>
+#include "opt_internal.h"
+
+double gcut__opt_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+gcut_status gcut__opt_alloc(gcut_graph *parent, void **p, size_t n, size_t size,
+                            const char *what)
+{
+    size_t bytes;
+    *p = NULL;
+    if (n == 0) n = 1;
+    if (gcut__mul_size(n, size, &bytes) != 0)
+        return gcut__fail(parent->errmsg, GCUT_EOVERFLOW, "%s: size overflows", what);
+    return gcut__graph_realloc(parent, p, 0, bytes, what);
+}
+
+void gcut__opt_free(gcut_graph *parent, void *p, size_t n, size_t size)
+{
+    if (p == NULL) return;
+    if (n == 0) n = 1;
+    gcut__free(&parent->mem, p, n * size);
+}
+
+gcut_status gcut__shadow_alloc(gcut_graph *parent, gcut__shadow *sh, gcut_index n,
+                               gcut_index m)
+{
+    gcut_status st;
+    gcut_graph *s = &sh->g;
+    memset(sh, 0, sizeof *sh);
+    st = gcut__opt_alloc(parent, (void **)&s->nodes, (size_t)n + 1, sizeof(gcut__node),
+                         "maxflow (temporary copy)");
+    if (st != GCUT_OK) return st;
+    st = gcut__opt_alloc(parent, (void **)&s->arcs, (size_t)m, sizeof(gcut__arc),
+                         "maxflow (temporary copy)");
+    if (st != GCUT_OK) {
+        gcut__opt_free(parent, s->nodes, (size_t)n + 1, sizeof(gcut__node));
+        memset(sh, 0, sizeof *sh);
+        return st;
+    }
+    st = gcut__opt_alloc(parent, (void **)&s->orph, (size_t)(n > 0 ? n : 1), sizeof(gcut_index),
+                         "maxflow (temporary copy)");
+    if (st != GCUT_OK) {
+        gcut__opt_free(parent, s->arcs, (size_t)m, sizeof(gcut__arc));
+        gcut__opt_free(parent, s->nodes, (size_t)n + 1, sizeof(gcut__node));
+        memset(sh, 0, sizeof *sh);
+        return st;
+    }
+    s->mem = parent->mem;
+    s->n_nodes = n;
+    s->node_cap = n + 1;
+    s->n_edges = m / 2;
+    s->arc_cap = m;
+    s->csr = 1;
+    s->orph_cap = n > 0 ? n : 1;
+    s->q1_first = s->q1_last = s->q2_first = s->q2_last = GCUT__NONE;
+    s->time_limit = parent->time_limit;
+    s->all_int = parent->all_int;
+    s->algorithm = GCUT_ALGO_BK;
+    s->threads = 1;
+    sh->bytes = ((size_t)n + 1) * sizeof(gcut__node) + (size_t)m * sizeof(gcut__arc) +
+                (size_t)(n > 0 ? n : 1) * sizeof(gcut_index);
+    return GCUT_OK;
+}
+
+void gcut__shadow_free(gcut_graph *parent, gcut__shadow *sh)
+{
+    gcut_graph *s = &sh->g;
+    gcut__opt_free(parent, s->orph, (size_t)s->orph_cap, sizeof(gcut_index));
+    gcut__opt_free(parent, s->arcs, (size_t)s->arc_cap, sizeof(gcut__arc));
+    gcut__opt_free(parent, s->nodes, (size_t)s->node_cap, sizeof(gcut__node));
+    s->orph = NULL;
+    s->arcs = NULL;
+    s->nodes = NULL;
+}
+
+void gcut__shadow_fill(const gcut_graph *g, gcut__shadow *sh, const gcut_index *nmap,
+                       const gcut_index *inv, gcut_index off, const gcut_index *elist,
+                       gcut_index ne, gcut_index *amap)
+{
+    gcut__node *nn = sh->g.nodes;
+    gcut__arc *na = sh->g.arcs;
+    const gcut__node *on = g->nodes;
+    const gcut__arc *oa = g->arcs;
+    gcut_index n = sh->g.n_nodes, k, e, x;
+    for (k = 0; k < n; k++) {
+        gcut__node *q = &nn[k];
+        q->tr_cap = on[inv ? inv[k] : k + off].tr_cap;
+        q->parent = GCUT__NONE;
+        q->next = GCUT__NONE;
+        q->dist = 0;
+        q->ts = 0;
+        q->is_sink = 0;
+        q->changed = 0;
+    }
+#ifndef GCUT_ARCS_CSR
+    /* linked layout: shadow edge e owns arcs 2e (copy of elist[e]) and 2e+1 (its sister) */
+    for (e = 0; e < ne; e++) {
+        gcut_index a = elist[e], sa = GCUT__SISTER(oa, a), h1 = oa[a].head, h2 = oa[sa].head;
+        na[2 * e].head = nmap ? nmap[h1] : h1 - off;
+        na[2 * e].r_cap = oa[a].r_cap;
+        na[2 * e + 1].head = nmap ? nmap[h2] : h2 - off;
+        na[2 * e + 1].r_cap = oa[sa].r_cap;
+        amap[2 * e] = a;
+        amap[2 * e + 1] = sa;
+    }
+    for (k = 0; k < n; k++) nn[k].first = GCUT__NONE;
+    nn[n].first = GCUT__NONE;
+    /* prepend from the last arc: every list ends up in increasing arc order */
+    for (x = 2 * ne - 1; x >= 0; x--) {
+        gcut_index t = na[x ^ 1].head;
+        na[x].aux = nn[t].first;
+        nn[t].first = x;
+    }
+#else
+    {
+        gcut_index *cur = sh->g.orph, s = 0, d;
+        for (k = 0; k <= n; k++) nn[k].first = 0;
+        for (e = 0; e < ne; e++) {
+            gcut_index a = elist[e], sa = GCUT__SISTER(oa, a);
+            nn[nmap ? nmap[oa[sa].head] : oa[sa].head - off].first++;
+            nn[nmap ? nmap[oa[a].head] : oa[a].head - off].first++;
+        }
+        for (k = 0; k <= n; k++) {
+            d = nn[k].first;
+            nn[k].first = s;
+            if (k < n) cur[k] = s;
+            s += d;
+        }
+        for (e = 0; e < ne; e++) {
+            gcut_index a = elist[e], sa = GCUT__SISTER(oa, a);
+            gcut_index t1 = nmap ? nmap[oa[sa].head] : oa[sa].head - off;
+            gcut_index t2 = nmap ? nmap[oa[a].head] : oa[a].head - off;
+            gcut_index p1 = cur[t1]++, p2 = cur[t2]++;
+            na[p1].head = t2; na[p1].aux = p2; na[p1].r_cap = oa[a].r_cap;
+            na[p2].head = t1; na[p2].aux = p1; na[p2].r_cap = oa[sa].r_cap;
+            amap[p1] = a;
+            amap[p2] = sa;
+        }
+    }
+#endif
+    (void)x;
+}
+
+void gcut__shadow_writeback(gcut_graph *g, const gcut__shadow *sh, const gcut_index *inv,
+                            gcut_index off, const gcut_index *amap, int keep_ts)
+{
+    const gcut__node *nn = sh->g.nodes;
+    const gcut__arc *na = sh->g.arcs;
+    gcut__node *on = g->nodes;
+    gcut__arc *oa = g->arcs;
+    gcut_index n = sh->g.n_nodes, m = 2 * sh->g.n_edges, k, x;
+    for (x = 0; x < m; x++) oa[amap[x]].r_cap = na[x].r_cap;
+    for (k = 0; k < n; k++) {
+        const gcut__node *q = &nn[k];
+        gcut__node *p = &on[inv ? inv[k] : k + off];
+        p->tr_cap = q->tr_cap;
+        p->parent = q->parent >= 0 ? amap[q->parent] : q->parent;
+        p->is_sink = q->is_sink;
+        p->dist = q->dist;
+        p->ts = keep_ts ? q->ts : 0;
+        p->next = GCUT__NONE;
+        p->changed = 0;
+    }
+}
+
+int gcut_opt_available(int feature)
+{
+    switch (feature) {
+    case GCUT_ORDER_NONE:
+    case GCUT_ORDER_AUTO:
+    case GCUT_ORDER_BFS:
+        return 1;
+#if defined(GCUT_HAVE_SUITESPARSE) && !defined(GCUT_INDEX64)
+    case GCUT_ORDER_AMD:
+    case GCUT_ORDER_METIS:
+        return 1;
+#endif
+    case GCUT_OPT_THREADS:
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+gcut_status gcut_graph_maxflow_opt(gcut_graph *g, int flags, double *flow, gcut_solve_info *info)
+{
+    gcut_solve_info tmp;
+    gcut_status st;
+    double t0, os = 0;
+    size_t live0;
+    if (info == NULL) info = &tmp;
+    memset(info, 0, sizeof *info);
+    info->threads_used = 1;
+    if (g == NULL) return GCUT_EINVAL;
+    live0 = g->mem.live;
+    t0 = gcut__opt_now();
+    if ((flags & GCUT_REUSE_TREES) && g->solved) {
+        st = gcut_graph_maxflow(g, flags, flow);
+        info->solve_seconds = gcut__opt_now() - t0;
+        return st;
+    }
+    if (flags & ~GCUT_REUSE_TREES)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "maxflow: unknown flags 0x%u", (unsigned)flags);
+    if (g->order == GCUT_ORDER_NONE || (g->order == GCUT_ORDER_AUTO && g->threads >= 2)) {
+        if (g->threads >= 2 && g->n_nodes >= 4096) {
+            st = gcut_graph_maxflow_parallel(g, g->threads, flow);
+            info->threads_used = 2;
+        } else {
+            st = gcut_graph_maxflow(g, 0, flow);
+        }
+        info->solve_seconds = gcut__opt_now() - t0;
+        return st;
+    }
+    if (g->order == GCUT_ORDER_AUTO) {
+        st = gcut__graph_finalize(g);
+        if (st != GCUT_OK) return st;
+        if (!gcut__order_auto_wants(g)) {
+            info->order_seconds = gcut__opt_now() - t0;
+            t0 = gcut__opt_now();
+            st = gcut_graph_maxflow(g, 0, flow);
+            info->solve_seconds = gcut__opt_now() - t0;
+            return st;
+        }
+        info->order_used = GCUT_ORDER_BFS;
+        st = gcut_graph_maxflow_ordered(g, GCUT_ORDER_BFS, flow, &os);
+    } else {
+        info->order_used = g->order;
+        st = gcut_graph_maxflow_ordered(g, g->order, flow, &os);
+    }
+    info->order_seconds = os;
+    info->solve_seconds = gcut__opt_now() - t0 - os;
+    (void)live0;
+    return st;
+}
+
+/* ---- memory planning ------------------------------------------------------------------ */
+
+static gcut_status plan_finish(double bytes, double limit, const char *what, double *out,
+                               char *msg, size_t msg_len)
+{
+    if (out != NULL) *out = bytes;
+    if (msg != NULL && msg_len > 0) msg[0] = '\0';
+    if (limit > 0 && bytes > limit) {
+        if (msg != NULL && msg_len > 0)
+            gcut__format(msg, msg_len,
+                         "estimated %.15g bytes for %s exceed the memory limit of %.15g bytes",
+                         bytes, what, limit);
+        return GCUT_ELIMIT;
+    }
+    return GCUT_OK;
+}
+
+gcut_status gcut_plan_maxflow(double nodes, double edges, int order, int threads, double limit,
+                              double *bytes, char *msg, size_t msg_len)
+{
+    double b, extra = 0, steady;
+    char what[160];
+    gcut_status st = gcut_graph_estimate_bytes(nodes, edges, &b);
+    if (st != GCUT_OK) return st;
+    if (!(limit >= 0)) return GCUT_EINVAL;
+    /* the core's estimate is the peak of building (CSR conversion included); a solve
+       with a temporary copy peaks at the steady graph plus the copy */
+    steady = (double)sizeof(gcut_graph) + (nodes + 1) * (double)sizeof(gcut__node) +
+             nodes * (double)sizeof(gcut_index) + 2 * edges * (double)sizeof(gcut__arc) +
+             edges * (double)sizeof(double);
+#ifdef GCUT_ARCS_CSR
+    steady += edges * (double)sizeof(gcut_index); /* edge_pos */
+#endif
+    if (order != GCUT_ORDER_NONE && order != GCUT_ORDER_AUTO) {
+        /* permuted copy (nodes, arcs, orphans) + perm, inverse, counts + edge list and
+           arc map (the ordering's own work arrays are freed before these) */
+        extra = (nodes + 1) * (double)sizeof(gcut__node) + 2 * edges * (double)sizeof(gcut__arc) +
+                (4 * nodes + 1) * (double)sizeof(gcut_index) + 3 * edges * (double)sizeof(gcut_index);
+        if (order == GCUT_ORDER_AMD || order == GCUT_ORDER_METIS) {
+            double e1 = nodes * (double)sizeof(gcut_index) +
+                        (nodes + 1 + 2 * edges) * (double)sizeof(int) * 3.5;
+            if (e1 > extra) extra = e1;
+        }
+    }
+    if (threads >= 2) {
+        /* both blocks: shadow nodes/arcs/orphans, edge lists and arc maps */
+        double e2 = (nodes + 2) * (double)sizeof(gcut__node) +
+                    2 * edges * (double)sizeof(gcut__arc) + 3 * edges * (double)sizeof(gcut_index) +
+                    nodes * (double)sizeof(gcut_index);
+        if (e2 > extra) extra = e2;
+    }
+    if (steady + extra > b) b = steady + extra;
+    gcut__format(what, sizeof what, "a max-flow graph of %.15g nodes and %.15g edges", nodes,
+                 edges);
+    return plan_finish(b, limit, what, bytes, msg, msg_len);
+}
+
+gcut_status gcut_plan_grid(const long *dims, int ndim, long layers, int nbh, int order,
+                           int threads, double limit, double *bytes, char *msg, size_t msg_len)
+{
+    double sites = 1, nodes, edges;
+    int k;
+    if (dims == NULL || ndim < 1 || ndim > 4 || layers < 1 || nbh < 0) return GCUT_EINVAL;
+    for (k = 0; k < ndim; k++) {
+        if (dims[k] < 1) return GCUT_EINVAL;
+        sites *= (double)dims[k];
+    }
+    nodes = sites * (double)layers;
+    edges = sites * (double)nbh / 2.0 * (double)layers + sites * (double)(layers - 1);
+    return gcut_plan_maxflow(nodes, edges, order, threads, limit, bytes, msg, msg_len);
+}

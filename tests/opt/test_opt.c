@@ -1,0 +1,470 @@
+/*
+ * test_opt.c -- tests of the optional modules (libgc/opt/): ordered and two-thread
+ * solves against the serial BK solve and an independent Edmonds-Karp oracle, cut
+ * validity from the original capacities, re-solves after ordered/parallel solves,
+ * memory planning (measured vs estimated) and limits, bad input.
+ *
+ *   test_opt [N_RANDOM [SEED]]
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "gcut.h"
+#include "gcut_opt.h"
+
+static int failures = 0;
+#define CHECK(c, ...)                                                                   \
+    do {                                                                                \
+        if (!(c)) {                                                                     \
+            failures++;                                                                 \
+            fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);                        \
+            fprintf(stderr, __VA_ARGS__);                                               \
+            fprintf(stderr, "\n");                                                      \
+            if (failures > 20) exit(1);                                                 \
+        }                                                                               \
+    } while (0)
+
+static unsigned long rng_state = 1;
+static unsigned rnd(unsigned k)
+{
+    rng_state = rng_state * 6364136223846793005UL + 1442695040888963407UL;
+    return (unsigned)((rng_state >> 33) % k);
+}
+
+/* A problem kept as arrays (the original capacities) */
+typedef struct prob {
+    int n, m;
+    int *u, *v;
+    double *c, *r, *ts, *tt;
+} prob;
+
+static void prob_free(prob *p)
+{
+    free(p->u); free(p->v); free(p->c); free(p->r); free(p->ts); free(p->tt);
+}
+
+static void prob_alloc(prob *p, int n, int m)
+{
+    p->n = n;
+    p->m = 0;
+    p->u = calloc((size_t)m + 1, sizeof(int));
+    p->v = calloc((size_t)m + 1, sizeof(int));
+    p->c = calloc((size_t)m + 1, sizeof(double));
+    p->r = calloc((size_t)m + 1, sizeof(double));
+    p->ts = calloc((size_t)n + 1, sizeof(double));
+    p->tt = calloc((size_t)n + 1, sizeof(double));
+}
+
+static void add(prob *p, int u, int v, double c, double r)
+{
+    p->u[p->m] = u; p->v[p->m] = v; p->c[p->m] = c; p->r[p->m] = r; p->m++;
+}
+
+static gcut_graph *build(const prob *p, const int *perm)
+{
+    gcut_graph *g;
+    int k;
+    if (gcut_graph_create(&g, p->n, p->m, NULL) != GCUT_OK) return NULL;
+    gcut_graph_add_nodes(g, p->n, NULL);
+    for (k = 0; k < p->m; k++) {
+        int u = perm ? perm[p->u[k]] : p->u[k], v = perm ? perm[p->v[k]] : p->v[k];
+        gcut_graph_add_edge(g, u, v, p->c[k], p->r[k], NULL);
+    }
+    for (k = 0; k < p->n; k++)
+        gcut_graph_add_tweights(g, perm ? perm[k] : k, p->ts[k], p->tt[k]);
+    return g;
+}
+
+/* cut capacity of the graph's segmentation, from the original capacities */
+static double cut_capacity(const prob *p, gcut_graph *g, const int *perm)
+{
+    double s = 0;
+    int k;
+    for (k = 0; k < p->n; k++) {
+        int side = gcut_graph_segment(g, perm ? perm[k] : k);
+        if (side == GCUT_SINK) s += p->ts[k];
+        else s += p->tt[k];
+    }
+    for (k = 0; k < p->m; k++) {
+        int su = gcut_graph_segment(g, perm ? perm[p->u[k]] : p->u[k]);
+        int sv = gcut_graph_segment(g, perm ? perm[p->v[k]] : p->v[k]);
+        if (su == GCUT_SOURCE && sv == GCUT_SINK) s += p->c[k];
+        if (su == GCUT_SINK && sv == GCUT_SOURCE) s += p->r[k];
+    }
+    return s;
+}
+
+/* Independent oracle: Edmonds-Karp on a dense matrix (small n only). */
+static double edmonds_karp(const prob *p)
+{
+    int N = p->n + 2, S = p->n, T = p->n + 1, k, i;
+    double *cap = calloc((size_t)N * N, sizeof(double)), flow = 0;
+    int *prev = malloc(sizeof(int) * N), *q = malloc(sizeof(int) * N);
+    for (k = 0; k < p->m; k++) {
+        cap[p->u[k] * N + p->v[k]] += p->c[k];
+        cap[p->v[k] * N + p->u[k]] += p->r[k];
+    }
+    for (k = 0; k < p->n; k++) {
+        cap[S * N + k] += p->ts[k];
+        cap[k * N + T] += p->tt[k];
+    }
+    for (;;) {
+        int h = 0, t = 0;
+        double d = HUGE_VAL;
+        for (i = 0; i < N; i++) prev[i] = -1;
+        prev[S] = S;
+        q[t++] = S;
+        while (h < t && prev[T] < 0) {
+            int x = q[h++];
+            for (i = 0; i < N; i++)
+                if (prev[i] < 0 && cap[x * N + i] > 0) { prev[i] = x; q[t++] = i; }
+        }
+        if (prev[T] < 0) break;
+        for (i = T; i != S; i = prev[i]) if (cap[prev[i] * N + i] < d) d = cap[prev[i] * N + i];
+        for (i = T; i != S; i = prev[i]) { cap[prev[i] * N + i] -= d; cap[i * N + prev[i]] += d; }
+        flow += d;
+    }
+    free(cap); free(prev); free(q);
+    return flow;
+}
+
+static void random_prob(prob *p, int n, int m)
+{
+    int k;
+    prob_alloc(p, n, m);
+    for (k = 0; k < m; k++) {
+        int u = (int)rnd((unsigned)n), v = (int)rnd((unsigned)n);
+        if (u == v) continue;
+        add(p, u, v, (double)rnd(10), rnd(3) ? (double)rnd(10) : 0.0);
+    }
+    for (k = 0; k < n; k++) {
+        if (rnd(3) == 0) p->ts[k] = (double)rnd(20);
+        if (rnd(3) == 0) p->tt[k] = (double)rnd(20);
+    }
+}
+
+/* grid: dims (w,h,d) with N4/N8 (d=1) or N6/N26 (d>1), segmentation-like capacities */
+static void grid_prob(prob *p, int w, int h, int d, int full)
+{
+    int x, y, z, dx, dy, dz, n = w * h * d;
+    prob_alloc(p, n, n * 13 + 1);
+    for (z = 0; z < d; z++)
+        for (y = 0; y < h; y++)
+            for (x = 0; x < w; x++) {
+                int i = (z * h + y) * w + x;
+                double val = ((x - w / 2) * (x - w / 2) + (y - h / 2) * (y - h / 2) +
+                              (z - d / 2) * (z - d / 2)) < (w * w) / 8 ? 1.0 : 0.0;
+                double noise = (double)rnd(100) / 100.0;
+                double like = val * 0.6 + noise * 0.4;
+                if (like > 0.5) p->ts[i] = floor(20 * (like - 0.5));
+                else p->tt[i] = floor(20 * (0.5 - like));
+                for (dz = -1; dz <= 1; dz++)
+                    for (dy = -1; dy <= 1; dy++)
+                        for (dx = -1; dx <= 1; dx++) {
+                            int x2 = x + dx, y2 = y + dy, z2 = z + dz, j, man;
+                            if (d == 1 && dz != 0) continue;
+                            man = abs(dx) + abs(dy) + abs(dz);
+                            if (man == 0 || (!full && man != 1)) continue;
+                            if (x2 < 0 || y2 < 0 || z2 < 0 || x2 >= w || y2 >= h || z2 >= d) continue;
+                            j = (z2 * h + y2) * w + x2;
+                            if (j <= i) continue;
+                            add(p, i, j, (double)(1 + rnd(6)), (double)(1 + rnd(6)));
+                        }
+            }
+}
+
+static int *random_perm(int n)
+{
+    int *perm = malloc(sizeof(int) * (size_t)(n > 0 ? n : 1)), k;
+    for (k = 0; k < n; k++) perm[k] = k;
+    for (k = n - 1; k > 0; k--) {
+        int j = (int)rnd((unsigned)k + 1), t = perm[k];
+        perm[k] = perm[j];
+        perm[j] = t;
+    }
+    return perm;
+}
+
+enum { M_SERIAL, M_BFS, M_AMD, M_METIS, M_AUTO, M_PAR, M_OPT_PAR, M_COUNT };
+static const char *mname[M_COUNT] = {"serial", "bfs", "amd", "metis", "auto", "parallel", "opt(threads=2)"};
+
+static gcut_status solve(gcut_graph *g, int method, double *flow)
+{
+    switch (method) {
+    case M_SERIAL: return gcut_graph_maxflow(g, 0, flow);
+    case M_BFS: return gcut_graph_maxflow_ordered(g, GCUT_ORDER_BFS, flow, NULL);
+    case M_AMD: return gcut_graph_maxflow_ordered(g, GCUT_ORDER_AMD, flow, NULL);
+    case M_METIS: return gcut_graph_maxflow_ordered(g, GCUT_ORDER_METIS, flow, NULL);
+    case M_AUTO: return gcut_graph_maxflow_ordered(g, GCUT_ORDER_AUTO, flow, NULL);
+    case M_PAR: return gcut_graph_maxflow_parallel(g, 2, flow);
+    default: {
+        gcut_solve_info info;
+        gcut_graph_set_option(g, GCUT_OPT_THREADS, 2);
+        return gcut_graph_maxflow_opt(g, 0, flow, &info);
+    }
+    }
+}
+
+/* Check every method on p (ids permuted by perm if given); oracle flow if >= 0. */
+static void check_all(const char *what, prob *p, const int *perm, double oracle, int resolve)
+{
+    double ref = -1, f;
+    int meth;
+    for (meth = 0; meth < M_COUNT; meth++) {
+        gcut_graph *g;
+        gcut_status st;
+        if ((meth == M_AMD || meth == M_METIS) && !gcut_opt_available(meth == M_AMD ? GCUT_ORDER_AMD : GCUT_ORDER_METIS))
+            continue;
+        g = build(p, perm);
+        CHECK(g != NULL, "%s: build", what);
+        if (g == NULL) return;
+        st = solve(g, meth, &f);
+        CHECK(st == GCUT_OK, "%s %s: status %d (%s)", what, mname[meth], st, gcut_graph_errmsg(g));
+        if (st != GCUT_OK) { gcut_graph_free(g); continue; }
+        if (meth == M_SERIAL) ref = f;
+        if (oracle >= 0) CHECK(f == oracle, "%s %s: flow %g, oracle %g", what, mname[meth], f, oracle);
+        CHECK(f == ref, "%s %s: flow %g, serial %g", what, mname[meth], f, ref);
+        CHECK(gcut_graph_flow(g) == f, "%s %s: gcut_graph_flow %g != %g", what, mname[meth],
+              gcut_graph_flow(g), f);
+        {
+            double cc = cut_capacity(p, g, perm);
+            CHECK(cc == f, "%s %s: cut capacity %g != flow %g", what, mname[meth], cc, f);
+        }
+        if (resolve && p->n > 0) {
+            /* change some t-links, re-solve reusing the trees, compare with a fresh solve */
+            int k, changes = 1 + (int)rnd(5);
+            double f2, f3;
+            prob q = *p;
+            double *ts = malloc(sizeof(double) * (size_t)p->n), *tt = malloc(sizeof(double) * (size_t)p->n);
+            memcpy(ts, p->ts, sizeof(double) * (size_t)p->n);
+            memcpy(tt, p->tt, sizeof(double) * (size_t)p->n);
+            for (k = 0; k < changes; k++) {
+                int i = (int)rnd((unsigned)p->n);
+                double ds = (double)rnd(8), dt = (double)rnd(8);
+                gcut_graph_add_tweights(g, perm ? perm[i] : i, ds, dt);
+                ts[i] += ds;
+                tt[i] += dt;
+            }
+            st = gcut_graph_maxflow(g, GCUT_REUSE_TREES, &f2);
+            CHECK(st == GCUT_OK, "%s %s: re-solve status %d", what, mname[meth], st);
+            q.ts = ts;
+            q.tt = tt;
+            {
+                gcut_graph *h = build(&q, perm);
+                gcut_graph_maxflow(h, 0, &f3);
+                CHECK(f2 == f3, "%s %s: re-solve %g != fresh %g", what, mname[meth], f2, f3);
+                CHECK(cut_capacity(&q, g, perm) == f2, "%s %s: re-solve cut invalid", what, mname[meth]);
+                gcut_graph_free(h);
+            }
+            free(ts);
+            free(tt);
+        }
+        gcut_graph_free(g);
+    }
+}
+
+static void test_random(int count)
+{
+    int t;
+    char what[64];
+    for (t = 0; t < count; t++) {
+        prob p;
+        int n = 2 + (int)rnd(30), m = (int)rnd((unsigned)(n * 4 + 1));
+        random_prob(&p, n, m);
+        sprintf(what, "random #%d (n=%d m=%d)", t, n, p.m);
+        check_all(what, &p, NULL, edmonds_karp(&p), t % 2 == 0);
+        prob_free(&p);
+    }
+}
+
+static void test_grids(void)
+{
+    static const int cfg[][4] = {{64, 64, 1, 0}, {64, 64, 1, 1}, {200, 150, 1, 0},
+                                 {16, 16, 16, 0}, {12, 12, 12, 1}, {40, 40, 40, 0}};
+    int c;
+    char what[96];
+    for (c = 0; c < (int)(sizeof cfg / sizeof cfg[0]); c++) {
+        prob p;
+        int *perm;
+        grid_prob(&p, cfg[c][0], cfg[c][1], cfg[c][2], cfg[c][3]);
+        sprintf(what, "grid %dx%dx%d %s", cfg[c][0], cfg[c][1], cfg[c][2], cfg[c][3] ? "full" : "N4/N6");
+        check_all(what, &p, NULL, p.n <= 300 ? edmonds_karp(&p) : -1, 1);
+        perm = random_perm(p.n);
+        strcat(what, " shuffled");
+        check_all(what, &p, perm, -1, 1);
+        free(perm);
+        prob_free(&p);
+    }
+}
+
+static void test_order_perm(void)
+{
+    prob p;
+    gcut_graph *g;
+    gcut_index *perm;
+    char *seen;
+    int o, k;
+    grid_prob(&p, 30, 20, 1, 1);
+    g = build(&p, NULL);
+    perm = malloc(sizeof(gcut_index) * (size_t)p.n);
+    seen = malloc((size_t)p.n);
+    for (o = GCUT_ORDER_NONE; o <= GCUT_ORDER_METIS; o++) {
+        gcut_status st = gcut_graph_compute_order(g, o, perm, (size_t)p.n);
+        if (!gcut_opt_available(o)) {
+            CHECK(st == GCUT_EUNSUPPORTED, "order %d not built in: status %d", o, st);
+            continue;
+        }
+        CHECK(st == GCUT_OK, "compute_order %d: %d %s", o, st, gcut_graph_errmsg(g));
+        memset(seen, 0, (size_t)p.n);
+        for (k = 0; k < p.n; k++) {
+            CHECK(perm[k] >= 0 && perm[k] < p.n && !seen[perm[k]], "order %d: not a permutation", o);
+            if (perm[k] >= 0 && perm[k] < p.n) seen[perm[k]] = 1;
+        }
+    }
+    CHECK(gcut_graph_compute_order(g, 99, perm, (size_t)p.n) == GCUT_EINVAL, "unknown order");
+    CHECK(gcut_graph_compute_order(g, GCUT_ORDER_BFS, perm, 3) == GCUT_EINVAL, "wrong n");
+    CHECK(gcut_graph_compute_order(g, GCUT_ORDER_BFS, NULL, (size_t)p.n) == GCUT_EINVAL, "NULL perm");
+    CHECK(gcut_graph_maxflow_ordered(g, 99, NULL, NULL) == GCUT_EINVAL, "ordered: unknown order");
+    CHECK(strlen(gcut_graph_errmsg(g)) > 0, "message for unknown order");
+    CHECK(gcut_graph_maxflow_ordered(NULL, GCUT_ORDER_BFS, NULL, NULL) == GCUT_EINVAL, "NULL g");
+    CHECK(gcut_graph_maxflow_parallel(NULL, 2, NULL) == GCUT_EINVAL, "NULL g (parallel)");
+    CHECK(gcut_graph_maxflow_opt(NULL, 0, NULL, NULL) == GCUT_EINVAL, "NULL g (opt)");
+    CHECK(gcut_graph_maxflow_opt(g, 8, NULL, NULL) == GCUT_EINVAL, "bad flags (opt)");
+    /* infinite path: every method reports GCUT_EINFINITE */
+    {
+        gcut_graph *h;
+        int meth;
+        for (meth = 0; meth < M_COUNT; meth++) {
+            double f;
+            if ((meth == M_AMD || meth == M_METIS) && !gcut_opt_available(meth == M_AMD ? GCUT_ORDER_AMD : GCUT_ORDER_METIS))
+                continue;
+            gcut_graph_create(&h, 4, 3, NULL);
+            gcut_graph_add_nodes(h, 4, NULL);
+            gcut_graph_add_tweights(h, 0, GCUT_INF, 0);
+            gcut_graph_add_tweights(h, 3, 0, GCUT_INF);
+            gcut_graph_add_edge(h, 0, 1, GCUT_INF, 0, NULL);
+            gcut_graph_add_edge(h, 1, 2, GCUT_INF, 0, NULL);
+            gcut_graph_add_edge(h, 2, 3, GCUT_INF, 0, NULL);
+            CHECK(solve(h, meth, &f) == GCUT_EINFINITE, "%s: infinite path not reported", mname[meth]);
+            gcut_graph_free(h);
+        }
+    }
+    free(perm);
+    free(seen);
+    gcut_graph_free(g);
+    prob_free(&p);
+}
+
+/* counting allocator: live and peak bytes */
+typedef struct counter { size_t live, peak; } counter;
+static void *c_alloc(void *ud, size_t n)
+{
+    counter *c = ud;
+    void *p = malloc(n);
+    if (p) { c->live += n; if (c->live > c->peak) c->peak = c->live; }
+    return p;
+}
+static void *c_realloc(void *ud, void *p, size_t o, size_t n)
+{
+    counter *c = ud;
+    void *q = realloc(p, n);
+    if (q) { c->live += n - o; if (c->live > c->peak) c->peak = c->live; }
+    return q;
+}
+static void c_free(void *ud, void *p, size_t n)
+{
+    counter *c = ud;
+    if (p) c->live -= n;
+    free(p);
+}
+
+static void test_memory(void)
+{
+    static const int sizes[][2] = {{1000, 3000}, {100000, 200000}, {250000, 1000000}};
+    int s, meth;
+    for (s = 0; s < 3; s++)
+        for (meth = 0; meth < 3; meth++) {
+            int n = sizes[s][0], m = sizes[s][1], k;
+            gcut_graph *g;
+            double est, f;
+            size_t used, used_after;
+            counter cnt = {0, 0};
+            gcut_allocator al;
+            gcut_status st;
+            al.alloc = c_alloc; al.realloc = c_realloc; al.free = c_free; al.ud = &cnt;
+            gcut_graph_create(&g, n, m, &al);
+            gcut_graph_add_nodes(g, n, NULL);
+            for (k = 0; k < m; k++) gcut_graph_add_edge(g, k % n, (k * 7 + 1) % n, 1, 1, NULL);
+            for (k = 0; k < n; k += 3) gcut_graph_add_tweights(g, k, 2, 0);
+            for (k = 1; k < n; k += 3) gcut_graph_add_tweights(g, k, 0, 2);
+            st = solve(g, meth == 0 ? M_SERIAL : meth == 1 ? M_BFS : M_PAR, &f);
+            CHECK(st == GCUT_OK, "memory graph solve");
+            used = gcut_graph_memory_used(g);
+            CHECK(gcut_plan_maxflow(n, m, meth == 1 ? GCUT_ORDER_BFS : GCUT_ORDER_NONE,
+                                    meth == 2 ? 2 : 1, 0, &est, NULL, 0) == GCUT_OK, "plan");
+            printf("memory: %d nodes %d edges, %s solve: peak %lu bytes (after solve %lu), "
+                   "estimated %.0f (estimate/peak %.3f)\n",
+                   n, m, mname[meth == 0 ? M_SERIAL : meth == 1 ? M_BFS : M_PAR],
+                   (unsigned long)cnt.peak, (unsigned long)cnt.live, est, est / (double)cnt.peak);
+            CHECK(est >= (double)cnt.peak && est <= 1.35 * (double)cnt.peak + 4096,
+                  "estimate %.0f vs measured peak %lu", est, (unsigned long)cnt.peak);
+            /* the graph-level limit covers the temporary copies: ordered / parallel solves
+               fail cleanly below what they need, and the graph stays usable */
+            if (meth == 0) {
+                double f2 = -1, f3 = -1;
+                gcut_graph_set_option(g, GCUT_OPT_MEMORY_LIMIT, (double)used + 64);
+                st = gcut_graph_maxflow_ordered(g, GCUT_ORDER_BFS, &f2, NULL);
+                CHECK(st == GCUT_ELIMIT, "ordered solve over the limit: status %d", st);
+                CHECK(strstr(gcut_graph_errmsg(g), "limit") != NULL, "limit message: '%s'",
+                      gcut_graph_errmsg(g));
+                st = gcut_graph_maxflow_parallel(g, 2, &f2);
+                CHECK(st == GCUT_ELIMIT, "parallel solve over the limit: status %d", st);
+                used_after = gcut_graph_memory_used(g);
+                CHECK(used_after == used, "memory after failed solve %lu != %lu",
+                      (unsigned long)used_after, (unsigned long)used);
+                gcut_graph_set_option(g, GCUT_OPT_MEMORY_LIMIT, 0);
+                st = gcut_graph_maxflow_ordered(g, GCUT_ORDER_BFS, &f3, NULL);
+                CHECK(st == GCUT_OK && f3 == f, "ordered solve after failures: %d %g vs %g", st, f3, f);
+                CHECK(gcut_graph_memory_used(g) == used, "temporary memory released");
+            }
+            gcut_graph_free(g);
+            CHECK(cnt.live == 0, "leak: %lu bytes", (unsigned long)cnt.live);
+        }
+    {
+        char msg[200];
+        double b;
+        gcut_status st = gcut_plan_maxflow(1e6, 4e6, GCUT_ORDER_NONE, 1, 1e6, &b, msg, sizeof msg);
+        CHECK(st == GCUT_ELIMIT, "plan over limit: %d", st);
+        CHECK(strstr(msg, "estimated") && strstr(msg, "1000000 bytes"), "plan message: '%s'", msg);
+        printf("memory plan message: %s\n", msg);
+        st = gcut_plan_maxflow(1e6, 4e6, GCUT_ORDER_NONE, 1, 1e12, &b, msg, sizeof msg);
+        CHECK(st == GCUT_OK && msg[0] == 0, "plan under limit");
+        {
+            long dims[3] = {512, 512, 512};
+            st = gcut_plan_grid(dims, 3, 1, 6, GCUT_ORDER_NONE, 1, 8e9, &b, msg, sizeof msg);
+            printf("memory plan 512^3 N6: %.3g bytes (%s)\n", b, st == GCUT_ELIMIT ? msg : "fits 8e9");
+            CHECK(st == GCUT_ELIMIT, "512^3 N6 should not fit 8 GB");
+        }
+        CHECK(gcut_plan_maxflow(-1, 0, 0, 1, 0, &b, NULL, 0) == GCUT_EINVAL, "negative nodes");
+        CHECK(gcut_plan_grid(NULL, 2, 1, 4, 0, 1, 0, &b, NULL, 0) == GCUT_EINVAL, "NULL dims");
+    }
+}
+
+int main(int argc, char **argv)
+{
+    int n = argc > 1 ? atoi(argv[1]) : 400;
+    rng_state = argc > 2 ? strtoul(argv[2], NULL, 10) : 1;
+    printf("test_opt: AMD %s, METIS %s\n", gcut_opt_available(GCUT_ORDER_AMD) ? "yes" : "no",
+           gcut_opt_available(GCUT_ORDER_METIS) ? "yes" : "no");
+    test_order_perm();
+    test_random(n);
+    test_grids();
+    test_memory();
+    if (failures) {
+        printf("test_opt: %d FAILURES\n", failures);
+        return 1;
+    }
+    printf("test_opt: all passed (%d random graphs x %d methods, grids, memory)\n", n, M_COUNT);
+    return 0;
+}
