@@ -1,0 +1,269 @@
+#!/usr/bin/env python3
+"""gcut-stream throughput, latency and two-worker scale-out (a benchmark, not CI).
+
+    scripts/stream_bench.py [--seconds 20] [--data ../shared/data/stereo/tsukuba]
+                            [--spec energies/stereo-potts.gce] [--cases all|single|workers]
+
+Runs itself inside a private network namespace (unshare -n; LCM udpm on
+239.255.76.67 with ttl=0 on the namespace's loopback only).  Input: Tsukuba
+384x288, 16 labels, as a video-like stream: frame k is the pair with seeded
+Gaussian sensor noise (sigma 2 grey levels), i.e. a static rig.  gcut-stream is
+pinned to core 0 (taskset -c 0); publisher and subscriber run on core 1.
+
+  single:  frames/s when the input (20 frames/s) outruns the compute
+           (--policy keep-latest), and publish->receipt latency (median, p95) at a
+           rate the consumer keeps up with (70 % of that throughput, drop-oldest,
+           zero drops expected), each with and without --warm-start;
+  workers: a log of frames written at 20 frames/s, replayed by lcm-logplayer
+           (faster than the workers compute); one worker on core 0 versus two
+           workers (--worker 0/2 on core 0, 1/2 on core 1): results/s and ratio.
+
+Prints a Markdown table and writes build/stream_bench/results.json.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import threading
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, os.path.join(REPO, "tests", "stream"))
+URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
+
+
+def in_netns():
+    return os.environ.get("GCUT_STREAM_BENCH_NETNS") == "1"
+
+
+def reexec():
+    cmd = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec \"$@\""
+    env = dict(os.environ, GCUT_STREAM_BENCH_NETNS="1")
+    os.execvpe("unshare", ["unshare", "-n", "bash", "-c", cmd, "bash", sys.executable] + sys.argv, env)
+
+
+def frames_source(data, n_distinct=8, sigma=2.0):
+    import numpy as np
+    import common as C
+    L = C.load_rgb(os.path.join(data, "imL.png"))
+    R = C.load_rgb(os.path.join(data, "imR.png"))
+    rng = np.random.default_rng(1)
+    out = []
+    for k in range(n_distinct):
+        nl = np.clip(L + rng.normal(0, sigma, L.shape), 0, 255).astype(np.uint8)
+        nr = np.clip(R + rng.normal(0, sigma, R.shape), 0, 255).astype(np.uint8)
+        out.append((nl, nr))
+    return out
+
+
+def encode_frame(C, fid, pair):
+    f = C.make_frame(fid, [C.make_image(pair[0], "left", fid, "rgb8", 0),
+                           C.make_image(pair[1], "right", fid, "rgb8", 1)])
+    return f
+
+
+class Collector:
+    def __init__(self, C):
+        self.C = C
+        self.lc = C.lcm.LCM(URL)
+        self.results = []
+        self.status = []
+        self.lc.subscribe("GCUT_RESULT", self.on_result)
+        self.lc.subscribe("GCUT_STATUS", self.on_status)
+
+    def on_result(self, ch, data):
+        t = self.C.now_us()
+        r = self.C.result_t.decode(data)
+        self.results.append({"t": t, "frame_id": r.frame_id, "lat_ms": (t - r.input_publish_us) / 1e3,
+                             "energy": r.energy, "warm": r.warm_start, "worker": r.worker,
+                             "compute_s": r.seconds_compute})
+
+    def on_status(self, ch, data):
+        s = self.C.status_t.decode(data)
+        self.status.append({"code": s.code, "worker": s.worker, "dropped": s.frames_dropped,
+                            "received": s.frames_received, "done": s.frames_done, "text": s.text})
+
+    def spin(self, seconds):
+        t0 = time.time()
+        while time.time() - t0 < seconds:
+            self.lc.handle_timeout(50)
+
+
+def start_stream(spec, core, extra):
+    cmd = ["taskset", "-c", str(core), os.path.join(REPO, "build", "bin", "gcut-stream"), spec,
+           "--lcm", URL, "--quiet", "--set", "disparities=16", "--set", "scale=16"] + extra
+    return subprocess.Popen(cmd, stderr=subprocess.DEVNULL)
+
+
+def stop(p):
+    p.terminate()
+    try:
+        p.wait(10)
+    except subprocess.TimeoutExpired:
+        p.kill()
+
+
+def publish_loop(C, pairs, rate, seconds, stop_ev, first_id=0):
+    lc = C.lcm.LCM(URL)
+    enc = [None] * len(pairs)
+    t0 = time.time()
+    k = 0
+    while not stop_ev.is_set() and time.time() - t0 < seconds:
+        target = t0 + k / rate
+        dt = target - time.time()
+        if dt > 0:
+            time.sleep(dt)
+        f = encode_frame(C, first_id + k, pairs[k % len(pairs)])
+        lc.publish("GCUT_FRAME", f.encode())
+        k += 1
+    return k
+
+
+def pct(v, q):
+    v = sorted(v)
+    return v[min(len(v) - 1, int(q * (len(v) - 1) + 0.5))] if v else float("nan")
+
+
+def steady_fps(res, skip=1):
+    """Results/s between the first counted result and the last (the first
+    `skip` results are start-up)."""
+    ts = sorted(r["t"] for r in res)[skip:]
+    return (len(ts) - 1) / ((ts[-1] - ts[0]) / 1e6) if len(ts) >= 3 else float("nan")
+
+
+def run_single(C, spec, pairs, seconds, warm):
+    extra = ["--warm-start"] if warm else []
+    # 1. throughput: input outruns the compute
+    p = start_stream(spec, 0, extra + ["--policy", "keep-latest"])
+    col = Collector(C)
+    col.spin(1.0)
+    ev = threading.Event()
+    th = threading.Thread(target=publish_loop, args=(C, pairs, 20.0, seconds, ev))
+    th.start()
+    col.spin(seconds + 1.0)
+    ev.set()
+    th.join()
+    stop(p)
+    col.spin(0.3)
+    fps = steady_fps(col.results)
+    comp = [r["compute_s"] for r in col.results[2:]]
+    energies = [r["energy"] for r in col.results]
+    # 2. latency at 70 % of that rate, nothing dropped
+    rate = 0.7 * fps if fps == fps else 0.7 / max(1e-3, pct(comp, 0.5))
+    p = start_stream(spec, 0, extra + ["--policy", "drop-oldest", "--queue", "8"])
+    col2 = Collector(C)
+    col2.spin(1.0)
+    ev = threading.Event()
+    box = {}
+    th = threading.Thread(target=lambda: box.setdefault("n", publish_loop(C, pairs, rate, seconds, ev, 0)))
+    th.start()
+    col2.spin(seconds)
+    th.join()
+    col2.spin(3.0 + 2.0 / rate)
+    stop(p)
+    col2.spin(0.3)
+    lat = [r["lat_ms"] for r in col2.results[1:]]
+    sh = [s for s in col2.status if s["code"] == "shutdown"]
+    drops = sh[-1]["dropped"] if sh else -1
+    return {"warm": warm, "fps": fps, "compute_median_s": pct(comp, 0.5),
+            "mean_energy": sum(energies) / max(1, len(energies)),
+            "latency_rate": rate, "published": box.get("n", 0), "received_results": len(col2.results),
+            "dropped": drops, "lat_median_ms": pct(lat, 0.5), "lat_p95_ms": pct(lat, 0.95)}
+
+
+def write_log(C, pairs, path, n, rate):
+    import lcm
+    if os.path.exists(path):
+        os.remove(path)
+    log = lcm.EventLog(path, "w", overwrite=True)
+    t0 = C.now_us()
+    for k in range(n):
+        f = encode_frame(C, k, pairs[k % len(pairs)])
+        log.write_event(t0 + int(k * 1e6 / rate), "GCUT_FRAME", f.encode())
+    log.close()
+
+
+def replay(log, seconds):
+    # lcm-logplayer stamps nothing: publish_us in the frames is the log's, so
+    # latency is not measured here, only results/s.
+    return subprocess.Popen(["lcm-logplayer", "-l", URL, log], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+
+
+def run_workers(C, spec, pairs, seconds, outdir):
+    rate = 20.0
+    n = int(seconds * rate)
+    log = os.path.join(outdir, "frames.lcmlog")
+    write_log(C, pairs, log, n, rate)
+    out = {}
+    for nw in (1, 2):
+        ps = [start_stream(spec, k, ["--worker", "%d/%d" % (k, nw), "--policy", "keep-latest"])
+              for k in range(nw)]
+        col = Collector(C)
+        col.spin(1.0)
+        lp = replay(log, seconds)
+        while lp.poll() is None:
+            col.spin(0.5)
+        col.spin(1.0)
+        for p in ps:
+            stop(p)
+        col.spin(0.3)
+        per = {k: len([r for r in col.results if r["worker"] == k]) for k in range(nw)}
+        # results/s over the replay: count results between first and last
+        out[nw] = {"fps": steady_fps(col.results), "results": len(col.results), "per_worker": per,
+                   "log_frames": n, "log_rate": rate}
+    out["ratio"] = out[2]["fps"] / out[1]["fps"]
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seconds", type=float, default=40.0)
+    ap.add_argument("--data", default=os.path.join(REPO, "..", "shared", "data", "stereo", "tsukuba"))
+    ap.add_argument("--spec", default=os.path.join(REPO, "energies", "stereo-potts.gce"))
+    ap.add_argument("--cases", default="all", choices=["all", "single", "workers"])
+    ap.add_argument("--out", default=os.path.join(REPO, "build", "stream_bench"))
+    a = ap.parse_args()
+    if not in_netns():
+        reexec()
+    os.sched_setaffinity(0, {1})
+    import common as C
+    os.makedirs(a.out, exist_ok=True)
+    pairs = frames_source(a.data)
+    res = {"command": "scripts/stream_bench.py --seconds %g --cases %s" % (a.seconds, a.cases),
+           "load_before": os.getloadavg()}
+    if a.cases in ("all", "single"):
+        res["single"] = [run_single(C, a.spec, pairs, a.seconds, warm) for warm in (False, True)]
+    if a.cases in ("all", "workers"):
+        res["workers"] = run_workers(C, a.spec, pairs, a.seconds, a.out)
+    res["load_after"] = os.getloadavg()
+    with open(os.path.join(a.out, "results.json"), "w") as f:
+        json.dump(res, f, indent=1)
+    print("\n`%s` (Tsukuba 384x288, 16 labels, %s; gcut-stream on one core, taskset -c 0; "
+          "load average before/after %.1f/%.1f)\n" % (res["command"], os.path.basename(a.spec),
+                                                      res["load_before"][0], res["load_after"][0]))
+    if "single" in res:
+        print("| warm start | frames/s (input 20/s, keep-latest) | compute s/frame (median) | "
+              "latency median ms | latency p95 ms | at rate /s | dropped | mean energy |")
+        print("|---|---|---|---|---|---|---|---|")
+        for r in res["single"]:
+            print("| %s | %.2f | %.3f | %.0f | %.0f | %.2f | %d | %.0f |" % (
+                "on" if r["warm"] else "off", r["fps"], r["compute_median_s"], r["lat_median_ms"],
+                r["lat_p95_ms"], r["latency_rate"], r["dropped"], r["mean_energy"]))
+        off, on = res["single"]
+        print("\nwarm start: %.2fx the frames/s of cold" % (on["fps"] / off["fps"]))
+    if "workers" in res:
+        w = res["workers"]
+        print("\n| workers (one core each) | results/s | results per worker |")
+        print("|---|---|---|")
+        for k in (1, 2):
+            print("| %d | %.2f | %s |" % (k, w[k]["fps"], w[k]["per_worker"]))
+        print("\ntwo workers / one: %.2fx (log of %d frames at %.0f/s replayed by lcm-logplayer)"
+              % (w["ratio"], w[1]["log_frames"], w[1]["log_rate"]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
