@@ -124,6 +124,31 @@ sources_netns() {
     wait $pyp || return 1
     $PY $TS/check.py same "$T/rt/ref" "$o" py_ 5 || return 1
   done
+  # video: a lossless (FFV1) side-by-side stereo video of the same frames, made
+  # with Python's cv2 when it is installed (opencv-python-headless)
+  if $PY -c "import cv2" 2>/dev/null; then
+    $PY - "$T/rt/in" "$d/sbs.avi" <<'PYEOF' || return 1
+import sys, glob, cv2, numpy as np
+ls = sorted(glob.glob(sys.argv[1] + "/left_*.png"))
+w = None
+for l in ls:
+    a, b = cv2.imread(l), cv2.imread(l.replace("left_", "right_"))
+    f = np.hstack([a, b])
+    if w is None:
+        w = cv2.VideoWriter(sys.argv[2], cv2.VideoWriter_fourcc(*"FFV1"), 10, (f.shape[1], f.shape[0]))
+    w.write(f)
+w.release()
+PYEOF
+    local o=$d/out-video; mkdir -p "$o"
+    $PY $TS/py_subscriber.py --url "$U" --frames 5 --out "$o" --until-shutdown --timeout 60 --ready "$o/ready" &
+    local pyp=$!
+    wait_file "$o/ready"
+    $S "$SPEC" --lcm "$U" --quiet "${SETS[@]}" --source "video:$d/sbs.avi" 2>>"$T/stream.err" || return 1
+    wait $pyp || return 1
+    $PY $TS/check.py same "$T/rt/ref" "$o" py_ 5 || return 1
+  else
+    echo "  (video source not tested: Python cv2 missing)"
+  fi
 }
 
 workers_netns() {
@@ -192,7 +217,7 @@ if [ "$MODE" = netns ]; then
   run "bad input reported, no valid frame lost" badinput_netns
   run "policy drop-oldest: frames accounted for" policy_netns drop-oldest
   run "policy keep-latest: frames accounted for" policy_netns keep-latest
-  run "sources files:GLOB and dir:PATH" sources_netns
+  run "sources files:GLOB, dir:PATH, video:PATH" sources_netns
   run "two workers share frames by id mod 2" workers_netns
 else
   run "roundtrip (C + Python subscribers, file:// provider)" roundtrip_file
