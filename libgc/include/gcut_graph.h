@@ -5,7 +5,19 @@
  * reuse for dynamic re-solves (Kohli & Torr, ICCV 2005).  Optional alternatives
  * (GCUT_ALGO_*), node ordering and two-thread solving are selected by options.
  *
- * Memory: see gcut_graph_estimate_bytes(); README.md states bytes per node/arc.
+ * Value types: capacities and flows are doubles (see gcut.h): integer-valued
+ * inputs are exact; the calls below return GCUT_EOVERFLOW instead of losing
+ * exactness (per edge cap + rev < 2^53, sum of |terminal capacities| < 2^53).
+ *
+ * Memory (32-bit ids): 32 bytes per node and 16 per arc (two arcs per edge), plus
+ * 8 per edge for the caller's capacity and 4 per node for the solver's orphan
+ * buffer: 36 B/node + 40 B/edge.  With GCUT_INDEX64: 48 + 8 per node, 56 per
+ * edge.  (Kolmogorov's maxflow 3.0x on LP64 with double capacities: 48 B/node,
+ * 64 B/edge.)  gcut_graph_estimate_bytes() gives the exact formula.
+ *
+ * Limits: ids are gcut_index; nodes < GCUT_INDEX_MAX - 1, arcs (2 * edges) <
+ * GCUT_INDEX_MAX - 1 (2^31 - 2 with 32-bit ids; use make INDEX64=1 beyond).
+ * GCUT_OPT_MAX_NODES / MAX_ARCS / MEMORY_LIMIT lower them (GCUT_ELIMIT).
  */
 #ifndef GCUT_GRAPH_H
 #define GCUT_GRAPH_H
@@ -22,15 +34,18 @@ typedef struct gcut_graph gcut_graph;
 
 /* Flags for gcut_graph_maxflow. */
 #define GCUT_REUSE_TREES 1  /* re-solve from the previous flow and search trees;
-                               only nodes changed since (or marked) are revisited */
+                               only nodes changed since (or marked) are revisited.
+                               The result equals a fresh solve's flow value. */
 
 /* Options (gcut_graph_set_option / get_option).  Key + value so new options never
  * change the ABI.  Values are doubles; integer options are rounded. */
 #define GCUT_OPT_MAX_NODES    1  /* refuse to grow past this many nodes (default: index limit) */
 #define GCUT_OPT_MAX_ARCS     2  /* refuse to grow past this many arcs  (default: index limit) */
 #define GCUT_OPT_MEMORY_LIMIT 3  /* bytes; 0 = none.  Growth beyond fails with GCUT_ELIMIT    */
-#define GCUT_OPT_ALGORITHM    4  /* GCUT_ALGO_* (default GCUT_ALGO_AUTO)                       */
-#define GCUT_OPT_ORDER        5  /* GCUT_ORDER_* node renumbering before solving              */
+#define GCUT_OPT_ALGORITHM    4  /* GCUT_ALGO_* (default GCUT_ALGO_AUTO = BK); a value not
+                                    built in fails at maxflow with GCUT_EUNSUPPORTED       */
+#define GCUT_OPT_ORDER        5  /* GCUT_ORDER_* node renumbering before solving (stored; used
+                                    by the optional ordering module)                       */
 #define GCUT_OPT_THREADS      6  /* worker threads for the parallel module (default 1)        */
 
 #define GCUT_ALGO_AUTO 0
@@ -43,8 +58,8 @@ typedef struct gcut_graph gcut_graph;
 #define GCUT_ORDER_AMD  3  /* SuiteSparse AMD (optional module)                          */
 #define GCUT_ORDER_METIS 4 /* SuiteSparse CHOLMOD nested dissection (optional module)    */
 
-/* Create an empty graph.  node_hint/arc_hint are only hints (0 is fine); arcs
- * count edges, each edge holds two arcs.  a == NULL: malloc. */
+/* Create an empty graph.  node_hint/edge_hint are only hints (0 is fine): they
+ * reserve memory (GCUT_ENOMEM if that fails).  a == NULL: malloc. */
 GCUT_API gcut_status gcut_graph_create(gcut_graph **out, gcut_index node_hint,
                                        gcut_index edge_hint, const gcut_allocator *a);
 GCUT_API void gcut_graph_free(gcut_graph *g);
@@ -63,10 +78,14 @@ GCUT_API gcut_index  gcut_graph_edge_count(const gcut_graph *g);
 
 /* Edge i->j with capacity cap and j->i with capacity rev (both >= 0, not NaN; may
  * be GCUT_INF).  i == j is a no-op (no edge id is assigned: *edge = -1).
- * *edge (may be NULL) receives the edge id, 0..edge_count-1, in call order. */
+ * *edge (may be NULL) receives the edge id, 0..edge_count-1, in call order.
+ * Errors: GCUT_ERANGE (id), GCUT_EINVAL (NaN/negative), GCUT_EOVERFLOW (exactness,
+ * index range), GCUT_ELIMIT, GCUT_ENOMEM; the graph is unchanged on failure.
+ * May be called after a maxflow: the end nodes are then marked changed. */
 GCUT_API gcut_status gcut_graph_add_edge(gcut_graph *g, gcut_index i, gcut_index j,
                                          double cap, double rev, gcut_index *edge);
-/* Bulk form: n edges, arrays of length n.  All are checked before any is added. */
+/* Bulk form: n edges, arrays of length n.  All are checked before any is added;
+ * loops (i[k] == j[k]) are skipped and get no id, the others get consecutive ids. */
 GCUT_API gcut_status gcut_graph_add_edges(gcut_graph *g, size_t n, const gcut_index *i,
                                           const gcut_index *j, const double *cap,
                                           const double *rev);
@@ -83,27 +102,37 @@ GCUT_API gcut_status gcut_graph_add_tweights_bulk(gcut_graph *g, size_t n,
                                                   const double *cap_sink);
 
 /* Change the capacities of an existing edge to new absolute values (>= 0) after
- * or before a maxflow; for dynamic re-solves.  Its end nodes are marked changed. */
+ * or before a maxflow; for dynamic re-solves.  Its end nodes are marked changed.
+ * Flow above a new capacity is sent back and balanced through the end nodes'
+ * t-links (Kohli & Torr), so later flows and cuts are those of the new graph.
+ * GCUT_EUNSUPPORTED for an edge infinite in both directions after a maxflow
+ * (its flow is not tracked). */
 GCUT_API gcut_status gcut_graph_set_edge_capacity(gcut_graph *g, gcut_index edge,
                                                   double cap, double rev);
 
 /* Mark node i so that the next GCUT_REUSE_TREES solve revisits it. */
 GCUT_API gcut_status gcut_graph_mark_node(gcut_graph *g, gcut_index i);
 
-/* Compute the maximum flow.  flags: 0 or GCUT_REUSE_TREES (GCUT_EMISUSE before a
- * first solve is silently treated as a fresh solve: it is not an error).  *flow
- * (may be NULL) receives the flow value == the minimum cut capacity.
- * GCUT_EINFINITE if an infinite-capacity path joins source and sink. */
+/* Compute the maximum flow.  flags: 0 or GCUT_REUSE_TREES (before any solve, or
+ * after a failed one, GCUT_REUSE_TREES does a fresh solve: not an error).  *flow
+ * (may be NULL) receives the flow value == the minimum cut capacity.  A fresh
+ * solve keeps the flow already pushed (only the search trees are rebuilt).
+ * GCUT_EINFINITE if an infinite-capacity path joins source and sink (detected
+ * when it is found; the graph stays usable), GCUT_ENOMEM/GCUT_ELIMIT for the
+ * solver's buffers (graph unchanged). */
 GCUT_API gcut_status gcut_graph_maxflow(gcut_graph *g, int flags, double *flow);
 
 /* Side of node i in the minimum cut found by the last maxflow: GCUT_SOURCE or
- * GCUT_SINK; -1 if i is out of range or no maxflow has run. */
+ * GCUT_SINK (nodes in the sink search tree are GCUT_SINK, all others
+ * GCUT_SOURCE); -1 if i is out of range or no maxflow has run. */
 GCUT_API int gcut_graph_segment(const gcut_graph *g, gcut_index i);
 /* All sides at once: out[k] = side of node k, n must equal node_count. */
 GCUT_API gcut_status gcut_graph_get_segments(const gcut_graph *g, unsigned char *out,
                                              size_t n);
 
-/* Flow on edge e (positive: i->j as added) and residual capacities of both arcs. */
+/* Flow on edge e (positive: i->j as added) and residual capacities of both arcs
+ * (any pointer may be NULL).  The flow of an edge infinite in both directions is
+ * reported as 0. */
 GCUT_API gcut_status gcut_graph_edge_flow(const gcut_graph *g, gcut_index edge,
                                           double *flow, double *residual_fwd,
                                           double *residual_rev);
@@ -115,7 +144,8 @@ GCUT_API double gcut_graph_flow(const gcut_graph *g);
 GCUT_API size_t gcut_graph_memory_used(const gcut_graph *g);
 GCUT_API gcut_status gcut_graph_estimate_bytes(double nodes, double edges, double *bytes);
 
-/* Reset to an empty graph, keeping the allocated memory. */
+/* Reset to an empty graph (no nodes, edges, flow or trees; options kept), keeping
+ * the allocated memory. */
 GCUT_API void gcut_graph_reset(gcut_graph *g);
 
 /* ---- DIMACS max-flow format --------------------------------------------------
