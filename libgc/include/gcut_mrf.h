@@ -48,6 +48,10 @@ typedef struct gcut_mrf gcut_mrf;
                                   reused between moves (gcut_graph_reset).  Flow reuse
                                   across moves does not pay for expansion/swap (the move
                                   graphs change structure), so this is currently a no-op. */
+#define GCUT_MRF_GRID_SOLVER 5 /* 1 (default): expansion on a set_grid neighbourhood (with
+                                  no extra pairs) uses the library's grid max-flow (BK on
+                                  implicit grid arcs, no adjacency lists); 0: the general
+                                  gcut_graph path.  Same moves, same energies.           */
 
 /* Statistics (gcut_mrf_stat), about the last gcut_mrf_optimize. */
 #define GCUT_STAT_CYCLES        1

@@ -45,6 +45,8 @@ gcut_status gcut_mrf_create(gcut_mrf **out, gcut_index n_sites, int n_labels,
     }
     memset(m->f, 0, (size_t)n_sites * sizeof(int));
     m->err[0] = '\0';
+    m->grid_solver = 1;
+    m->reuse = 1;
     *out = m;
     return GCUT_OK;
 }
@@ -61,6 +63,8 @@ void gcut_mrf_free(gcut_mrf *m)
     gcut__free(&m->mem, m->e1, m->m_cap * sizeof(gcut_index));
     gcut__free(&m->mem, m->e2, m->m_cap * sizeof(gcut_index));
     gcut__free(&m->mem, m->ew, m->m_cap * sizeof(double));
+    gcut__free(&m->mem, m->gw, m->gw_len * sizeof(double));
+    gcut__gridflow_free(m);
     gcut_graph_free(m->g);
     a = m->user_a;
     has = m->has_user_a;
@@ -101,6 +105,10 @@ gcut_status gcut_mrf_set_option(gcut_mrf *m, int option, double value)
         return GCUT_OK;
     case GCUT_MRF_REUSE_FLOW:
         m->reuse = value != 0;
+        gcut__gridflow_free(m); /* rebuilt with the new setting */
+        return GCUT_OK;
+    case GCUT_MRF_GRID_SOLVER:
+        m->grid_solver = value != 0;
         return GCUT_OK;
     default:
         return gcut__fail(m->err, GCUT_EINVAL, "gcut_mrf_set_option: unknown option %d", option);
@@ -419,14 +427,32 @@ gcut_status gcut_mrf_set_grid(gcut_mrf *m, const gcut_index dims[3], int connect
             continue;
         cnt += nx * ny * nz;
     }
-    if (cnt > m->m_cap) {
-        size_t keep = m->m;
-        m->m = 0; /* replaces all pairs; nothing to copy */
-        st = grow_edges(m, cnt, "gcut_mrf_set_grid");
-        if (st != GCUT_OK) {
-            m->m = keep;
-            return st;
+    {
+        /* per-offset weights for the grid fast path: gw[k*n + p], 0 outside */
+        double *gw = NULL;
+        if (weights != NULL) {
+            size_t b;
+            if (gcut__mul_size(want, sizeof(double), &b) != 0)
+                return gcut__fail(m->err, GCUT_EOVERFLOW, "gcut_mrf_set_grid: too many weights");
+            gw = (double *)gcut__alloc(&m->mem, b);
+            if (gw == NULL)
+                return gcut__fail(m->err, GCUT_ENOMEM, "gcut_mrf_set_grid: out of memory");
+            memcpy(gw, weights, b);
         }
+        if (cnt > m->m_cap) {
+            size_t keep = m->m;
+            m->m = 0;
+            st = grow_edges(m, cnt, "gcut_mrf_set_grid");
+            if (st != GCUT_OK) {
+                m->m = keep;
+                gcut__free(&m->mem, gw, want * sizeof(double));
+                return st;
+            }
+        }
+        gcut__free(&m->mem, m->gw, m->gw_len * sizeof(double));
+        m->gw = gw;
+        m->gw_len = gw == NULL ? 0 : want;
+        gcut__gridflow_free(m);
     }
     /* Site-major order: all forward pairs of site p together, which keeps the
      * move graphs' edges in node order (good locality for the max-flow). */
@@ -450,6 +476,7 @@ gcut_status gcut_mrf_set_grid(gcut_mrf *m, const gcut_index dims[3], int connect
                     at++;
                 }
     m->m = at;
+    m->grid_m = at;
     m->grid = 1;
     m->dims[0] = W;
     m->dims[1] = H;

@@ -6,6 +6,8 @@
 
 #include "gcut_internal.h"
 
+typedef struct gcut__gridflow gcut__gridflow; /* mrf_grid.c */
+
 struct gcut_mrf {
     gcut__mem mem;
     gcut_allocator user_a; /* the caller's allocator, also given to the graph */
@@ -31,6 +33,12 @@ struct gcut_mrf {
     double *ew;
     int grid, conn;
     gcut_index dims[3];
+    double *gw;     /* grid weights, K*n (offset-major, 0 outside the grid); NULL: all 1 */
+    size_t gw_len;
+    size_t grid_m;  /* pairs made by set_grid; more pairs => no grid fast path */
+    int grid_solver; /* GCUT_MRF_GRID_SOLVER */
+    gcut__gridflow *gf;
+    double grid_e_new, st_trunc_move;
 
     /* options */
     int max_cycles;
@@ -56,6 +64,12 @@ gcut_status gcut__mrf_check_convex(gcut_mrf *m);
 gcut_status gcut__mrf_moves(gcut_mrf *m, int swap);
 /* mrf_exact.c */
 gcut_status gcut__mrf_exact(gcut_mrf *m);
+/* mrf_grid.c: grid fast path for expansion */
+gcut_status gcut__mrf_grid_expand(gcut_mrf *m, int alpha, double *t0, double *t1, double *E,
+                                  int *accepted);
+int gcut__mrf_grid_sink(const gcut_mrf *m, size_t s);
+void gcut__gridflow_free(gcut_mrf *m);
+void gcut__gridflow_invalidate(gcut_mrf *m);
 /* the graph of m, created on first use with m's allocator, else reset */
 gcut_status gcut__mrf_graph(gcut_mrf *m, gcut_index node_hint, gcut_index edge_hint);
 

@@ -258,6 +258,51 @@ static gcut_status expand(gcut_mrf *m, ws *w, int alpha, double *E, int *accepte
     w->ne = 0;
     w->cst = 0;
     w->trunc = 0;
+    if (m->grid && m->grid_solver && m->m == m->grid_m) {
+        size_t s;
+        m->st_trunc_move = 0;
+        if ((st = gcut__mrf_grid_expand(m, alpha, w->t0, w->t1, E, accepted)) != GCUT_OK)
+            return st;
+        e_new = m->grid_e_new;
+        m->st_trunc += m->st_trunc_move;
+        if (m->st_trunc_move > 0) {
+            size_t changed = 0;
+            for (s = 0; s < (size_t)n; s++)
+                if (f[s] != alpha && gcut__mrf_grid_sink(m, s)) {
+                    w->oldf[s] = f[s];
+                    f[s] = alpha;
+                    w->seg[s] = 1;
+                    changed++;
+                } else {
+                    w->seg[s] = 0;
+                }
+            if (changed == 0)
+                return GCUT_OK;
+            e_new = gcut__mrf_energy_of(m, f);
+            if (e_new < *E - 1e-10 * (fabs(*E) > 1 ? fabs(*E) : 1)) {
+                *E = e_new;
+                *accepted = 1;
+            } else {
+                for (s = 0; s < (size_t)n; s++)
+                    if (w->seg[s])
+                        f[s] = w->oldf[s];
+            }
+            return GCUT_OK;
+        }
+        if (e_new < *E - 1e-10 * (fabs(*E) > 1 ? fabs(*E) : 1)) {
+            size_t changed = 0;
+            for (s = 0; s < (size_t)n; s++)
+                if (f[s] != alpha && gcut__mrf_grid_sink(m, s)) {
+                    f[s] = alpha;
+                    changed++;
+                }
+            if (changed > 0) {
+                *E = e_new;
+                *accepted = 1;
+            }
+        }
+        return GCUT_OK;
+    }
     for (p = 0; p < n; p++) {
         const double *Dp = m->D + (size_t)p * L;
         if (f[p] == alpha) {
@@ -350,12 +395,16 @@ static gcut_status expand(gcut_mrf *m, ws *w, int alpha, double *E, int *accepte
         return GCUT_OK;
     }
     if (e_new < *E - 1e-10 * (fabs(*E) > 1 ? fabs(*E) : 1)) {
-        gcut_index i;
+        gcut_index i, changed = 0;
         for (i = 0; i < na; i++)
-            if (w->seg[i] == GCUT_SINK)
+            if (w->seg[i] == GCUT_SINK) {
                 f[w->site_of[i]] = alpha;
-        *E = e_new;
-        *accepted = 1;
+                changed++;
+            }
+        if (changed > 0) {
+            *E = e_new;
+            *accepted = 1;
+        }
     }
     return GCUT_OK;
 }
@@ -469,12 +518,13 @@ gcut_status gcut__mrf_moves(gcut_mrf *m, int swap)
 {
     ws w;
     gcut_status st;
-    double E;
+    double E, E_cycle;
     unsigned long ver = 0, rng;
     int cycle, i, j, L = m->L;
 
     if ((st = ws_init(m, &w, swap)) != GCUT_OK)
         return st;
+    gcut__gridflow_invalidate(m);
     rng = m->seed & 0xffffffffUL;
     if (rng != 0) { /* decorrelate small seeds */
         rng ^= 0x9e3779b9UL;
@@ -486,6 +536,7 @@ gcut_status gcut__mrf_moves(gcut_mrf *m, int swap)
     for (i = 0; i < L; i++)
         w.order[i] = i;
     E = gcut__mrf_energy_of(m, m->f);
+    E_cycle = E;
     st = GCUT_OK;
     for (cycle = 1; m->max_cycles <= 0 || cycle <= m->max_cycles; cycle++) {
         int any = 0;
@@ -530,6 +581,10 @@ gcut_status gcut__mrf_moves(gcut_mrf *m, int swap)
         E = gcut__mrf_energy_of(m, m->f); /* no drift from summed flows */
         if (!any)
             break;
+        /* termination guard: a cycle must lower the exact energy */
+        if (cycle > 1 && !(E < E_cycle))
+            break;
+        E_cycle = E;
     }
     ws_free(m, &w);
     return st;

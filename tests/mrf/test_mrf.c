@@ -147,6 +147,123 @@ static int is_local_min(const prob *P, const int *f, int swap)
     return 1;
 }
 
+
+/* ---- per-move oracle: after each move the energy equals
+ *      min(previous energy, brute-force best move from the previous labeling) ---- */
+typedef struct orc {
+    gcut_mrf *m;
+    const prob *P;
+    int prev[16];
+    double prev_e;
+    int bad, moves, swap;
+} orc;
+
+static double best_move(const prob *P, const int *f, int swap, int a, int b)
+{
+    int idx[16], k = 0, p, g[16], i;
+    long s, tot;
+    double best = energy(P, f);
+    for (p = 0; p < P->n; p++)
+        if (swap ? (f[p] == a || f[p] == b) : f[p] != a) idx[k++] = p;
+    tot = 1L << k;
+    for (s = 1; s < tot; s++) {
+        double e;
+        memcpy(g, f, sizeof(int) * P->n);
+        for (i = 0; i < k; i++)
+            if (swap) g[idx[i]] = (s & (1L << i)) ? b : a;
+            else if (s & (1L << i)) g[idx[i]] = a;
+        e = energy(P, g);
+        if (e < best) best = e;
+    }
+    if (swap) { /* the all-alpha / all-beta patterns with s == 0 */
+        memcpy(g, f, sizeof(int) * P->n);
+        for (i = 0; i < k; i++) g[idx[i]] = a;
+        if (energy(P, g) < best) best = energy(P, g);
+    }
+    return best;
+}
+
+static int oracle_cb(void *ud, int cycle, int label, double e)
+{
+    orc *o = (orc *)ud;
+    int a = o->swap ? label / o->P->L : label, b = o->swap ? label % o->P->L : -1;
+    double want = best_move(o->P, o->prev, o->swap, a, b);
+    (void)cycle;
+    if (want > o->prev_e) want = o->prev_e;
+    if (fabs(e - want) > 1e-7 * (1 + fabs(want))) {
+        if (o->bad < 3) printf("  oracle: move %d label %d: energy %.10g, best possible %.10g\n", o->moves, label, e, want);
+        o->bad++;
+    }
+    gcut_mrf_get_labels(o->m, o->prev, (size_t)o->P->n);
+    if (fabs(energy(o->P, o->prev) - e) > 1e-7 * (1 + fabs(e))) o->bad++;
+    o->prev_e = e;
+    o->moves++;
+    return 0;
+}
+
+/* grid problem: W x H sites (N4 or N8), pairs listed like set_grid does */
+static void grid_prob(prob *P, int W, int H, int conn, int L, double *gw)
+{
+    int off[12], no = gcut_grid_offsets(conn, off), k, x, y, n = W * H;
+    P->n = n; P->L = L; P->m = 0;
+    for (k = 0; k < n * L; k++) P->D[k] = rint_(21);
+    for (k = 0; k < no * n; k++) gw[k] = rint_(5) == 0 ? 0 : 1 + rint_(4);
+    for (y = 0; y < H; y++) for (x = 0; x < W; x++) for (k = 0; k < no; k++) {
+        int qx = x + off[3 * k], qy = y + off[3 * k + 1];
+        if (qx < 0 || qx >= W || qy < 0 || qy >= H) continue;
+        P->s1[P->m] = y * W + x; P->s2[P->m] = qy * W + qx; P->w[P->m] = gw[k * n + y * W + x]; P->m++;
+    }
+}
+
+static void test_oracle(void)
+{
+    int t, total = 0, bad = 0, moves = 0;
+    for (t = 0; t < 240; t++) {
+        prob P;
+        gcut_mrf *m;
+        orc o;
+        double gw[4 * 16], e;
+        int a, b, f[16], swap = t % 5 == 4, grid = t % 3 != 0, conn = t % 2 ? 8 : 4, L = 2 + rint_(3);
+        int kind = (t / 3) % 3;
+        gcut_status st;
+        if (grid) grid_prob(&P, 4, 3, conn, L, gw);
+        else random_graph(&P, 3 + rint_(5), L, 14);
+        for (a = 0; a < L; a++) for (b = 0; b < L; b++) {
+            double d = abs(a - b);
+            P.V[a * L + b] = kind == 0 ? (a != b) * 3.0 : kind == 1 ? 2 * (d < 2 ? d : 2) : (a != b) * (1.0 + 0.5 * ((a + b) % 2));
+        }
+        m = NULL;
+        gcut_mrf_create(&m, P.n, P.L, NULL);
+        gcut_mrf_set_data_costs(m, P.D, (size_t)P.n * P.L);
+        if (kind == 0) gcut_mrf_set_smooth(m, GCUT_V_POTTS, 3.0, 0);
+        else gcut_mrf_set_smooth_table(m, GCUT_V_TABLE, P.V, (size_t)L * L);
+        if (grid) {
+            gcut_index dims[3] = {4, 3, 1};
+            gcut_mrf_set_grid(m, dims, conn, gw, (size_t)gcut_grid_offsets(conn, NULL) * 12);
+        } else {
+            gcut_mrf_add_neighbors(m, (size_t)P.m, P.s1, P.s2, P.w);
+        }
+        gcut_mrf_set_option(m, GCUT_MRF_GRID_SOLVER, (t / 2) % 2 ? 0 : 1);
+        gcut_mrf_set_option(m, GCUT_MRF_REUSE_FLOW, (t / 4) % 2 ? 0 : 1);
+        gcut_mrf_set_option(m, GCUT_MRF_SEED, t % 7);
+        for (a = 0; a < P.n; a++) f[a] = rint_(L);
+        gcut_mrf_set_labels(m, f, (size_t)P.n);
+        memset(&o, 0, sizeof o);
+        o.m = m; o.P = &P; o.swap = swap;
+        memcpy(o.prev, f, sizeof f);
+        o.prev_e = energy(&P, f);
+        gcut_mrf_set_progress(m, oracle_cb, &o);
+        st = gcut_mrf_optimize(m, swap ? GCUT_OPT_SWAP : GCUT_OPT_EXPANSION, &e);
+        /* a second run from the result: recycled graphs are invalidated, nothing changes */
+        if (st == GCUT_OK) st = gcut_mrf_optimize(m, swap ? GCUT_OPT_SWAP : GCUT_OPT_EXPANSION, &e);
+        total++;
+        moves += o.moves;
+        if (st != GCUT_OK || o.bad) { bad++; printf("  oracle t=%d grid=%d conn=%d swap=%d kind=%d st=%d bad=%d %s\n", t, grid, conn, swap, kind, st, o.bad, gcut_mrf_errmsg(m)); }
+        gcut_mrf_free(m);
+    }
+    CHECK(bad == 0, "every move optimal (brute-force oracle), %d runs, %d moves, grid and general, recycled and not: %d bad", total, moves, bad);
+}
+
 static void set_convex(prob *P, int asym)
 {
     /* V(a,b) = g(a-b), g convex: random non-negative second differences */
@@ -605,6 +722,7 @@ int main(void)
     test_exact();
     test_moves(0);
     test_moves(1);
+    test_oracle();
     test_checks();
     test_fallback();
     test_cancel_warm_seed();
