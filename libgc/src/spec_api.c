@@ -437,6 +437,8 @@ static void free_input_data(gcut_spec *s, sp_input *in)
         gcut__free(&s->mem, in->bt_hi[k], in->n * sizeof(float));
         in->bt_lo[k] = in->bt_hi[k] = NULL;
     }
+    gcut__free(&s->mem, in->bt_val, in->n * sizeof(float));
+    in->bt_val = NULL;
     in->arr.data = NULL;
     in->n = 0;
     in->bound = 0;
@@ -766,6 +768,18 @@ GCUT_API gcut_status gcut_spec_bind(gcut_spec *s, const char *name, const gcut_a
         gcut__mul_size(n, (size_t)a->c, &n) || gcut__mul_size(n, sizeof(float), &k) ||
         n > (size_t)GCUT_INDEX_MAX)
         return gcut__spec_err(s, GCUT_EOVERFLOW, 0, 0, "input '%s' is too large", name);
+    for (k = 0; k < n; k++) {
+        float v = a->data[k];
+        if (!(v - v == 0)) {
+            size_t site = k / (size_t)a->c;
+            char b[300];
+            gcut__format(b, sizeof b, "input '%s' has a non-finite sample (%g) at (%ld, %ld, %ld)", name,
+                         (double)v, (long)(site % (size_t)a->w), (long)(site / (size_t)a->w % (size_t)a->h),
+                         (long)(site / ((size_t)a->w * (size_t)a->h)));
+            return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "%s", b);
+        }
+    }
+    gcut__mul_size(n, sizeof(float), &k);
     d = (float *)gcut__alloc(&s->mem, k);
     if (d == NULL) return gcut__spec_err(s, GCUT_ENOMEM, 0, 0, "out of memory binding '%s'", name);
     memcpy(d, a->data, k);
@@ -849,8 +863,9 @@ GCUT_API gcut_status gcut_spec_build(gcut_spec *s)
     if (s->model != MODEL_BINARY) {
         size_t p;
         int L = s->L;
-        for (p = 0; p < s->n_costs; p++)
-            if (s->costs[p] > (float)GCUT_SPEC_HARD_COST) s->costs[p] = (float)GCUT_SPEC_HARD_COST;
+        if (s->costs_big)
+            for (p = 0; p < s->n_costs; p++)
+                if (s->costs[p] > (float)GCUT_SPEC_HARD_COST) s->costs[p] = (float)GCUT_SPEC_HARD_COST;
         for (p = 0; p < s->n_sites; p++)
             if (s->fixlab[p] >= 0)
                 for (k = 0; k < L; k++)

@@ -27,6 +27,7 @@ enum {
 
 typedef struct ins {
     int op, a, b, c, level, wide, nc, img, img2, nb, bins;
+    int fused;              /* I_MIN(I_BTMEAN, constant): one kernel, may store strided */
     int off[3];
     float k;
     size_t boff;
@@ -38,6 +39,7 @@ typedef struct ins {
 
 struct gcut__prog {
     int n, cap, root, ctx, check_only, uses_input, uses_unknown, uses_label;
+    int root_stores;        /* the root writes straight into ectx.dst (data term) */
     ins *ins;
     const gcut__sx **memo_key;
     float *buf;
@@ -52,7 +54,11 @@ typedef struct ectx {
     float label, a, b, dist;
     int off[3];
     const float *labrow;
+    float *dst;             /* data term: cost of label l at chunk pixel 0; stride dstride */
+    size_t dstride;
 } ectx;
+
+#define CHUNK 64
 
 /* ---- compiler -------------------------------------------------------------------- */
 typedef struct comp {
@@ -567,6 +573,23 @@ gcut__prog *gcut__prog_compile(gcut_spec *s, const gcut__sx *e, int ctx, int che
             if (uses > 1 || p->root == p->ins[i].a) p->ins[i].op = I_MEAN;
             else p->ins[p->ins[i].a].level = -1; /* never run on its own */
         }
+        /* data = min(mean(bt(...)), constant): one kernel writing the cost volume */
+        if (ctx == CTX_DATA && p->ins[p->root].op == I_MIN) {
+            ins *R = &p->ins[p->root];
+            int f = p->ins[R->a].op == I_BTMEAN ? R->a : p->ins[R->b].op == I_BTMEAN ? R->b : -1;
+            int k = f == R->a ? R->b : R->a;
+            if (f >= 0 && p->ins[k].level == 0 && !p->ins[k].wide && p->ins[k].nc == 1) {
+                uses = 0;
+                for (j = 0; j < p->n; j++)
+                    uses += (p->ins[j].a == f) + (p->ins[j].b == f) + (p->ins[j].c == f);
+                if (uses == 1) {
+                    R->fused = 1;
+                    if (f != R->a) { R->b = R->a; R->a = f; } /* a: the BTMEAN, b: the bound */
+                    p->ins[f].level = -1;
+                    p->root_stores = 1;
+                }
+            }
+        }
     }
     return p;
 }
@@ -587,7 +610,6 @@ void gcut__prog_free(gcut_spec *s, gcut__prog *p)
 
 /* ---- kernels ------------------------------------------------------------------------ */
 #define BUF(p, i) ((p)->buf + (p)->ins[i].boff)
-#define CHUNK 64
 
 static gcut_index clampi(gcut_index v, gcut_index hi)
 {
@@ -654,25 +676,30 @@ static void unop(int op, float *o, const float *x, gcut_index n)
 #undef UL
 }
 
-/* BT intervals: lo/hi of I(p) and the half-way values towards 2 or 4 neighbours. */
+/* BT intervals: lo/hi of I(p) and the half-way values towards 2 or 4 neighbours.
+ * Stored row-planar ([row][channel][x], row = z*H + y) with a planar copy of the
+ * samples, so the kernels read contiguous runs for a fixed shift. */
 gcut_status gcut__bt_prepare(gcut_spec *s, sp_input *in, int nb)
 {
     int k = nb == 4, c, C = in->arr.c;
     gcut_index W = in->arr.w, H = in->arr.h * in->arr.d, x, y;
-    float *lo, *hi;
+    float *lo, *hi, *pv = in->bt_val;
     const float *I = in->arr.data;
     if (in->bt_lo[k] != NULL) return GCUT_OK;
     lo = (float *)gcut__alloc(&s->mem, in->n * sizeof(float));
     hi = (float *)gcut__alloc(&s->mem, in->n * sizeof(float));
-    if (lo == NULL || hi == NULL) {
+    if (pv == NULL) pv = (float *)gcut__alloc(&s->mem, in->n * sizeof(float));
+    if (lo == NULL || hi == NULL || pv == NULL) {
         gcut__free(&s->mem, lo, in->n * sizeof(float));
         gcut__free(&s->mem, hi, in->n * sizeof(float));
+        if (in->bt_val == NULL) gcut__free(&s->mem, pv, in->n * sizeof(float));
         return gcut__fail(s->errmsg, GCUT_ENOMEM, "out of memory (bt intervals)");
     }
     for (y = 0; y < H; y++) {
         gcut_index yy = y % in->arr.h;
-        for (x = 0; x < W; x++) {
-            for (c = 0; c < C; c++) {
+        for (c = 0; c < C; c++) {
+            size_t o = ((size_t)y * C + c) * (size_t)W;
+            for (x = 0; x < W; x++) {
                 size_t p = ((size_t)y * W + x) * C + c;
                 float v = I[p], m, mn = v, mx = v;
                 if (x > 0) { m = 0.5f * (v + I[p - C]); if (m < mn) mn = m; if (m > mx) mx = m; }
@@ -681,82 +708,97 @@ gcut_status gcut__bt_prepare(gcut_spec *s, sp_input *in, int nb)
                     if (yy > 0) { m = 0.5f * (v + I[p - (size_t)W * C]); if (m < mn) mn = m; if (m > mx) mx = m; }
                     if (yy + 1 < in->arr.h) { m = 0.5f * (v + I[p + (size_t)W * C]); if (m < mn) mn = m; if (m > mx) mx = m; }
                 }
-                lo[p] = mn; hi[p] = mx;
+                lo[o + x] = mn; hi[o + x] = mx; pv[o + x] = v;
             }
         }
     }
-    in->bt_lo[k] = lo; in->bt_hi[k] = hi;
+    in->bt_lo[k] = lo; in->bt_hi[k] = hi; in->bt_val = pv;
     return GCUT_OK;
 }
 
-static void k_bt(gcut_spec *s, const ins *I, float *o, const float *dx, int wide_dx,
-                 gcut_index stride, gcut_index nx, gcut_index x0, size_t rowbase)
+/* One channel of BT for n pixels: A at a[i], B at b[i] (already shifted). */
+static void bt_run(float *o, const float *a, const float *alo, const float *ahi,
+                   const float *b, const float *blo, const float *bhi, gcut_index n, int add)
 {
-    const sp_input *A = &s->in[I->img], *B = &s->in[I->img2];
-    int k = I->nb == 4, C = A->arr.c, c;
-    const float *a = A->arr.data + rowbase * C, *alo = A->bt_lo[k] + rowbase * C,
-                *ahi = A->bt_hi[k] + rowbase * C;
-    const float *b = B->arr.data + rowbase * C, *blo = B->bt_lo[k] + rowbase * C,
-                *bhi = B->bt_hi[k] + rowbase * C;
-    gcut_index x, W = A->arr.w;
-    long sh = 0;
-    if (!wide_dx) sh = (long)floor((double)dx[0] + 0.5);
-    for (x = 0; x < nx; x++) {
-        gcut_index xs;
-        size_t pa, pb;
-        if (wide_dx) sh = (long)floor((double)dx[x] + 0.5);
-        xs = clampi(x0 + x + (gcut_index)sh, W - 1);
-        pa = (size_t)(x0 + x) * C; pb = (size_t)xs * C;
-        for (c = 0; c < C; c++) {
-            float av = a[pa + c], bv = b[pb + c], d1, d2;
-            d1 = av - bhi[pb + c];
-            if (blo[pb + c] - av > d1) d1 = blo[pb + c] - av;
-            d2 = bv - ahi[pa + c];
-            if (alo[pa + c] - bv > d2) d2 = alo[pa + c] - bv;
-            if (d2 < d1) d1 = d2;
-            o[(size_t)c * stride + x] = d1 > 0 ? d1 : 0;
-        }
+    gcut_index i;
+    for (i = 0; i < n; i++) {
+        float av = a[i], bv = b[i], d1, d2, t;
+        d1 = av - bhi[i];
+        t = blo[i] - av; d1 = t > d1 ? t : d1;
+        d2 = bv - ahi[i];
+        t = alo[i] - bv; d2 = t > d2 ? t : d2;
+        d1 = d2 < d1 ? d2 : d1;
+        d1 = d1 > 0 ? d1 : 0;
+        o[i] = add ? o[i] + d1 : d1;
     }
 }
 
-/* Fused mean(bt(A, B, dx)) for a shift that is the same along the chunk: one
- * output channel, the channel loop unrolled for 1 and 3 channels. */
-static void k_btmean(gcut_spec *s, const ins *I, float *o, long sh, gcut_index nx,
-                     gcut_index x0, size_t rowbase)
+/* BT of chunk [x0, x0 + nx) for a constant shift sh, channel c, into o[0..nx)
+ * (added to o when add): the interior runs contiguously, the clamped ends use the
+ * border sample. */
+static void bt_chunk(const sp_input *A, const sp_input *B, int k, size_t row, int c, long sh,
+                     gcut_index x0, gcut_index nx, float *o, int add)
+{
+    int C = A->arr.c;
+    gcut_index W = A->arr.w, lo = x0, hi = x0 + nx, a0, a1, x;
+    size_t ro = (row * (size_t)C + (size_t)c) * (size_t)W;
+    const float *av = A->bt_val + ro, *al = A->bt_lo[k] + ro, *ah = A->bt_hi[k] + ro;
+    const float *bv = B->bt_val + ro, *bl = B->bt_lo[k] + ro, *bh = B->bt_hi[k] + ro;
+    /* interior: 0 <= x + sh <= W - 1 */
+    a0 = -(gcut_index)sh > lo ? -(gcut_index)sh : lo;
+    a1 = W - (gcut_index)sh < hi ? W - (gcut_index)sh : hi;
+    if (a1 < a0) a1 = a0 = hi;
+    for (x = lo; x < a0 && x < hi; x++) {
+        gcut_index xs = x + (gcut_index)sh < 0 ? 0 : W - 1;
+        bt_run(o + (x - x0), av + x, al + x, ah + x, bv + xs, bl + xs, bh + xs, 1, add);
+    }
+    if (a1 > a0)
+        bt_run(o + (a0 - x0), av + a0, al + a0, ah + a0, bv + a0 + sh, bl + a0 + sh, bh + a0 + sh,
+               a1 - a0, add);
+    for (x = a1 > a0 ? a1 : a0; x < hi; x++) {
+        gcut_index xs = x + (gcut_index)sh < 0 ? 0 : W - 1;
+        bt_run(o + (x - x0), av + x, al + x, ah + x, bv + xs, bl + xs, bh + xs, 1, add);
+    }
+}
+
+/* bt(A, B, dx): per channel into o (planar, stride `stride`). */
+static void k_bt(gcut_spec *s, const ins *I, float *o, const float *dx, int wide_dx,
+                 gcut_index stride, gcut_index nx, gcut_index x0, size_t row)
 {
     const sp_input *A = &s->in[I->img], *B = &s->in[I->img2];
     int k = I->nb == 4, C = A->arr.c, c;
-    const float *a = A->arr.data + rowbase * C, *alo = A->bt_lo[k] + rowbase * C,
-                *ahi = A->bt_hi[k] + rowbase * C;
-    const float *b = B->arr.data + rowbase * C, *blo = B->bt_lo[k] + rowbase * C,
-                *bhi = B->bt_hi[k] + rowbase * C;
-    gcut_index x, W = A->arr.w, xs;
-    float inv = 1.0f / (float)C;
-#define BT1(pa, pb, out) do { \
-        float av_ = a[pa], bv_ = b[pb], d1_, d2_; \
-        d1_ = av_ - bhi[pb]; if (blo[pb] - av_ > d1_) d1_ = blo[pb] - av_; \
-        d2_ = bv_ - ahi[pa]; if (alo[pa] - bv_ > d2_) d2_ = alo[pa] - bv_; \
-        if (d2_ < d1_) d1_ = d2_; \
-        out = d1_ > 0 ? d1_ : 0; } while (0)
+    gcut_index x;
+    if (!wide_dx) {
+        long sh = (long)floor((double)dx[0] + 0.5);
+        for (c = 0; c < C; c++) bt_chunk(A, B, k, row, c, sh, x0, nx, o + (size_t)c * stride, 0);
+        return;
+    }
     for (x = 0; x < nx; x++) {
-        size_t pa, pb;
-        float t0, t1, t2;
-        xs = x0 + x + (gcut_index)sh;
-        xs = xs < 0 ? 0 : xs > W - 1 ? W - 1 : xs;
-        pa = (size_t)(x0 + x) * C; pb = (size_t)xs * C;
-        if (C == 3) {
-            BT1(pa, pb, t0); BT1(pa + 1, pb + 1, t1); BT1(pa + 2, pb + 2, t2);
-            o[x] = (t0 + t1 + t2) * inv;
-        } else if (C == 1) {
-            BT1(pa, pb, t0);
-            o[x] = t0;
+        long sh = (long)floor((double)dx[x] + 0.5);
+        for (c = 0; c < C; c++) bt_chunk(A, B, k, row, c, sh, x0 + x, 1, o + (size_t)c * stride + x, 0);
+    }
+}
+
+/* Fused mean(bt(A, B, dx)) (and min(., T)) for a shift that is constant along the
+ * chunk, written to o with stride os (the cost volume when os == L). */
+static void k_btmean(gcut_spec *s, const ins *I, float *o, size_t os, float T, long sh,
+                     gcut_index nx, gcut_index x0, size_t row)
+{
+    const sp_input *A = &s->in[I->img], *B = &s->in[I->img2];
+    int k = I->nb == 4, C = A->arr.c, c;
+    float tmp[CHUNK], inv = 1.0f / (float)C;
+    gcut_index x, done, m;
+    for (done = 0; done < nx; done += m) {
+        m = nx - done < CHUNK ? nx - done : CHUNK;
+        for (c = 0; c < C; c++) bt_chunk(A, B, k, row, c, sh, x0 + done, m, tmp, c > 0);
+        if (os == 1) {
+            float *oo = o + done;
+            for (x = 0; x < m; x++) { float t = tmp[x] * inv; oo[x] = t < T ? t : T; }
         } else {
-            float t = 0;
-            for (c = 0; c < C; c++) { BT1(pa + c, pb + c, t0); t += t0; }
-            o[x] = t * inv;
+            float *oo = o + (size_t)done * os;
+            for (x = 0; x < m; x++) { float t = tmp[x] * inv; oo[(size_t)x * os] = t < T ? t : T; }
         }
     }
-#undef BT1
 }
 
 static void run_sub_rows(gcut_spec *s, gcut__prog *p, ectx *c);
@@ -959,14 +1001,14 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
             break;
         }
         case I_BT: {
-            size_t rowbase = ((size_t)cx->z * s->H + cx->y) * (size_t)GW;
+            size_t rowbase = (size_t)cx->z * s->H + cx->y;
             k_bt(s, I, o, BUF(p, I->a), p->ins[I->a].wide, W, nx, x0, rowbase);
             break;
         }
         case I_BTMEAN: {
-            size_t rowbase = ((size_t)cx->z * s->H + cx->y) * (size_t)GW;
+            size_t rowbase = (size_t)cx->z * s->H + cx->y;
             const ins *BI = &p->ins[I->a];
-            k_btmean(s, BI, o, (long)floor((double)BUF(p, BI->a)[0] + 0.5), nx, x0, rowbase);
+            k_btmean(s, BI, o, 1, (float)GCUT_INF, (long)floor((double)BUF(p, BI->a)[0] + 0.5), nx, x0, rowbase);
             break;
         }
         case I_HIST: {
@@ -1015,6 +1057,18 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
             break;
         }
         default:
+            if (I->fused) {
+                /* min(mean(bt()), T): the BTMEAN's operands, stored at dst if given */
+                const ins *BM = &p->ins[I->a], *BI = &p->ins[BM->a];
+                size_t rowbase = (size_t)cx->z * s->H + cx->y;
+                long sh = (long)floor((double)BUF(p, BI->a)[0] + 0.5);
+                float T = BUF(p, I->b)[0];
+                if (cx->dst != NULL && i == p->root)
+                    k_btmean(s, BI, cx->dst, cx->dstride, T, sh, nx, x0, rowbase);
+                else
+                    k_btmean(s, BI, o, 1, T, sh, nx, x0, rowbase);
+                break;
+            }
             if (I->b >= 0) {
                 const ins *A = &p->ins[I->a], *B = &p->ins[I->b];
                 for (ch = 0; ch < I->nc; ch++) {
@@ -1187,7 +1241,7 @@ gcut_status gcut__eval_data(gcut_spec *s)
     gcut_status st;
     gcut__prog *p;
     gcut_index y, z, x, W = s->W;
-    int l, L = s->L;
+    int l, L = s->L, big = 0;
     ectx c;
     float *root;
     if (s->data == NULL) {
@@ -1206,7 +1260,7 @@ gcut_status gcut__eval_data(gcut_spec *s)
         for (y = 0; y < s->H; y++) {
             size_t base = ((size_t)z * s->H + y) * (size_t)W;
             float *dst = s->costs + base * (size_t)L;
-            double chk = 0;
+            int bad = 0;
             gcut_index x0;
             c.y = y; c.z = z;
             for (x0 = 0; x0 < W; x0 += CHUNK) {
@@ -1216,17 +1270,28 @@ gcut_status gcut__eval_data(gcut_spec *s)
                 exec(s, p, &c, 1);
                 for (l = 0; l < L; l++) {
                     c.label = (float)s->labval[l];
+                    if (p->root_stores) {
+                        /* fused kernel writes the costs; finite inputs give finite costs */
+                        c.dst = dc + l; c.dstride = (size_t)L;
+                        exec(s, p, &c, 2);
+                        continue;
+                    }
                     exec(s, p, &c, 2);
                     if (p->ins[p->root].wide) {
                         float *d = dc + l;
-                        for (x = 0; x < nx; x++) { d[(size_t)x * L] = root[x]; chk += root[x]; }
+                        for (x = 0; x < nx; x++) {
+                            d[(size_t)x * L] = root[x];
+                            bad |= root[x] != root[x];
+                            big |= root[x] > (float)GCUT_SPEC_HARD_COST;
+                        }
                     } else {
                         for (x = 0; x < nx; x++) dc[(size_t)x * L + l] = root[0];
-                        chk += root[0];
+                        bad |= root[0] != root[0];
+                        big |= root[0] > (float)GCUT_SPEC_HARD_COST;
                     }
                 }
             }
-            if (chk != chk) {
+            if (bad) {
                 for (x = 0; x < W * L; x++)
                     if (dst[x] != dst[x]) {
                         char b[200];
@@ -1237,6 +1302,7 @@ gcut_status gcut__eval_data(gcut_spec *s)
                     }
             }
         }
+    s->costs_big = big;
     gcut__prog_free(s, p);
     return GCUT_OK;
 }

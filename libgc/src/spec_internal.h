@@ -43,6 +43,7 @@ typedef struct sp_input {
     gcut_array arr;           /* arr.data owned (copied at bind)           */
     size_t n;                 /* floats in arr.data                        */
     float *bt_lo[2], *bt_hi[2]; /* BT intervals, [0]: 2 neighbours, [1]: 4  */
+    float *bt_val;            /* row-planar copy of the samples for bt()   */
     int n_views;              /* cameras: views bound                      */
 } sp_input;
 
@@ -113,6 +114,7 @@ struct gcut_spec {
     int offs[3 * 13];
     int *fixlab;               /* n_sites: -1 free, else label index      */
     int built;
+    int costs_big;             /* some data cost > GCUT_SPEC_HARD_COST (or inf) */
     /* results */
     float *res_label;
     float *res_out[GCUT_SPEC_MAX_OUTPUTS];

@@ -92,7 +92,8 @@ static void test_costs(void)
         "let d = label\n"
         "data = min(mean(bt(left, right, -d)), t) + 0.5 * maxc(bt(left, right, -d, 2)) "
         "+ 0.25 * sum(abs(left - right[x - d, y])) + 0.01 * sq(g - label * 10) "
-        "+ if(g > 128, 1, 0) * bilinear(g, x + 0.25 * label, y + 0.5) / 100 + minc(left) / 1000\n"
+        "+ if(g > 128, 1, 0) * bilinear(g, x + 0.25 * label, y + 0.5) / 100 + minc(left) / 1000 "
+        "+ 0.1 * sum(bt(right, left, (x % 3) + label))\n"
         "weight = if(maxc(abs(left[p] - left[q])) < 40, 3, 1) * exp(-sqdiff(g[p], g[q]) / 5000) / dist\n"
         "neighbours 8\n"
         "output o = label * 3 + g / 256\n";
@@ -114,13 +115,14 @@ static void test_costs(void)
     for (y = 0; y < 7; y++)
         for (x = 0; x < 9; x++)
             for (l = 0; l < nl; l++) {
-                double e = 0, m4 = 0, mx2 = 0, sa = 0, gv = px(&G, x, y, 0), bil, mn;
+                double e = 0, m4 = 0, mx2 = 0, sa = 0, gv = px(&G, x, y, 0), bil, mn, bw = 0;
                 int ch;
                 for (ch = 0; ch < 3; ch++) {
                     float b2 = bt1(&L, &R, x, y, x - l, ch, 2);
                     m4 += bt1(&L, &R, x, y, x - l, ch, 4) / 3.0;
                     if (b2 > mx2) mx2 = b2;
                     sa += fabs(px(&L, x, y, ch) - px(&R, x - l, y, ch));
+                    bw += bt1(&R, &L, x, y, x + (x % 3) + l, ch, 4);
                 }
                 {
                     double fx = x + 0.25 * l, fy = y + 0.5, ax, ay;
@@ -136,7 +138,7 @@ static void test_costs(void)
                 if (px(&L, x, y, 1) < mn) mn = px(&L, x, y, 1);
                 if (px(&L, x, y, 2) < mn) mn = px(&L, x, y, 2);
                 e = (m4 < 12 ? m4 : 12) + 0.5 * mx2 + 0.25 * sa + 0.01 * (gv - l * 10) * (gv - l * 10) +
-                    (gv > 128 ? bil / 100 : 0) + mn / 1000;
+                    (gv > 128 ? bil / 100 : 0) + mn / 1000 + 0.1 * bw;
                 e = fabs(e - c[(y * 9 + x) * nl + l]) / (1 + fabs(e));
                 if (e > maxd) maxd = e;
             }
