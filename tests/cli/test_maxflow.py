@@ -154,17 +154,25 @@ def test_usage_errors(gcut, tmp_path):
     assert r.rc == 2 and "--threads" in r.err
 
 
-def test_order_and_threads_flags_pass_or_explain(gcut, tmp_path):
-    """--order/--threads reach gcut_graph_set_option: the flow is unchanged, or
-    the option's error is printed (module not built)."""
-    f = tmp_path / "a.max"
-    f.write_text("p max 4 5\nn 1 s\nn 4 t\na 1 2 3\na 1 3 2\na 2 3 1\na 2 4 2\na 3 4 3\n")
-    for args in (["--order", "none"], ["--order", "auto"], ["--order", "bfs"], ["--threads", "2"]):
-        r = gcut("maxflow", f, *args)
-        if r.rc == 0:
-            assert float(r.last["flow"]) == 5
-        else:
-            assert r.rc == 1 and r.err.strip() and args[0] in r.err
+@pytest.mark.parametrize("args", [["--order", "none"], ["--order", "auto"], ["--order", "bfs"],
+                                  ["--order", "amd"], ["--order", "metis"], ["--threads", "2"]])
+def test_order_and_threads(gcut, tmp_path, args):
+    """--order/--threads go through the optional module: same flow, valid cut, the
+    ordering time reported apart; an ordering not built in is explained."""
+    rng = random.Random(99)
+    text, g, s, t = random_dimacs(rng, 300, 1500)
+    f = tmp_path / "g.max"
+    f.write_text(text)
+    r = gcut("maxflow", f, "--cut", tmp_path / "c", *args)
+    if r.rc != 0 and args[1] in ("amd", "metis"):
+        assert r.rc == 1 and "order" in r.err.lower(), r.err  # SuiteSparse not built in
+        return
+    assert r.rc == 0, r.err
+    want = nx.maximum_flow_value(g, s, t)
+    assert float(r.last["flow"]) == want
+    assert cut_capacity(g, read_cut(tmp_path / "c")) == want
+    if args != ["--order", "none"]:
+        assert float(r.last["order_seconds"]) >= 0 and "threads_used" in r.last
 
 
 def test_version_and_help(gcut):
