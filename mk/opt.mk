@@ -43,3 +43,10 @@ test-opt-sanitize: $(BUILD)/tests/test_opt_san $(OPT_TEST_BIN)
 
 ALL_TARGETS += $(OPT_TEST_BIN)
 TEST_TARGETS += test-opt
+
+# timing driver for scripts/bench_maxflow.py (not a test)
+OPT_BENCH_BIN := $(BUILD)/tests/bench_opt
+$(OPT_BENCH_BIN): tests/opt/bench_opt.c $(LIB_A) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) -std=c99 $(WARN) $(OPTFLAGS) $(DEFS) -Ilibgc/include -o $@ $< $(LIB_A) $(OPT_LIBS) -lm
+ALL_TARGETS += $(OPT_BENCH_BIN)

@@ -12,6 +12,10 @@ process that builds its graph from the file outside the clock and reports the ma
   boost_pr    Boost Graph push_relabel_max_flow
   ortools     OR-tools SimpleMaxFlow (push-relabel)
   pseudoflow  Hochbaum's pseudoflow (PyPI pseudoflow's libhpf)
+Optional-module columns (tests/opt/bench_opt.c, `make build/tests/bench_opt`):
+  gcut_serial  plain serial BK through the C API (same as the gcut column, for side-by-side runs)
+  gcut_t2      two-thread exact solve (gcut_graph_maxflow_opt, GCUT_OPT_THREADS = 2)
+  gcut_bfs / gcut_amd / gcut_metis / gcut_auto   ordering + solve (time includes the ordering)
 The median of --repeat runs is reported; a solver whose max-flow time passes --timeout seconds
 is skipped for that graph (noted in the table).  Flows must be equal: the table marks it.
 Prints a Markdown table, the exact command and the machine.
@@ -41,6 +45,8 @@ FAMILIES = {
 }
 QUICK = ["seg2d_n4_512", "seg2d_n8_512", "layer_384x288x16", "expand_384x288", "seg3d_n6_128"]
 ALL_SOLVERS = ["gcut", "pymaxflow", "boost_bk", "boost_pr", "ortools", "pseudoflow"]
+OPT_MODES = {"gcut_serial": "serial", "gcut_t2": "threads2", "gcut_bfs": "bfs", "gcut_amd": "amd",
+             "gcut_metis": "metis", "gcut_auto": "auto"}
 # pseudoflow's arc matrix is 32 bytes per arc plus its own structures; skip it above this size
 PSEUDOFLOW_MAX_ARCS = 60_000_000
 
@@ -57,6 +63,8 @@ def boost_binary():
 def command(solver, path, gcut_args):
     npz = path[:-4] + ".npz"
     py = os.path.join(ROOT, "scripts", "peers", "py_maxflow.py")
+    if solver in OPT_MODES:
+        return [os.path.join(ROOT, "build", "tests", "bench_opt"), path, OPT_MODES[solver]]
     if solver == "gcut" or solver.startswith("gcut:"):
         return [os.path.join(ROOT, "build", "bin", "gcut"), "maxflow", path] + gcut_args
     if solver in ("pymaxflow", "ortools", "pseudoflow"):
@@ -186,6 +194,9 @@ def main():
             if col == "pseudoflow" and arcs > PSEUDOFLOW_MAX_ARCS:
                 notes[col] = "skipped (memory)"
                 continue
+            if col in OPT_MODES and not os.path.exists(os.path.join(ROOT, "build", "tests", "bench_opt")):
+                notes[col] = "not built"
+                continue
             if col == "gcut" or col in dict(extra):
                 if not os.path.exists(gcut_bin):
                     notes[col] = "not built"
@@ -214,9 +225,14 @@ def main():
     gcols = [c for c in cols if c.startswith("gcut")]
     hdr = ["graph", "nodes", "arcs"] + cols
     ratio_cols = []
+    base = "gcut" if "gcut" in cols else ("gcut_serial" if "gcut_serial" in cols else None)
     for gc in gcols:
-        for pc in peers:
-            ratio_cols.append((gc, pc))
+        if gc in OPT_MODES and gc != "gcut_serial" and base:
+            ratio_cols.append((gc, base))      # optional module vs our serial solver
+        elif gc in ("gcut", "gcut_serial") or gc in dict(extra):
+            for pc in peers:
+                if pc in ("pymaxflow", "boost_bk") or len(peers) <= 2:
+                    ratio_cols.append((gc, pc))
     hdr += ["%s/%s" % (pc, gc) for gc, pc in ratio_cols] + ["flows equal"]
     print("| " + " | ".join(hdr) + " |")
     print("|" + "|".join(["---"] * len(hdr)) + "|")
@@ -252,14 +268,12 @@ def main():
     if spread:
         print("Noise: median (max-min)/median over runs = %.0f%%, worst %.0f%% (other jobs share the 2 cores)."
               % (100 * statistics.median(spread), 100 * max(spread)))
-    extra_fields = sorted({k for r in rows for c, kv in r[5].items() if c.startswith("gcut")
-                           for k in kv if k not in ("flow", "seconds")})
-    if extra_fields:
-        for name, info, res, notes, flows, others in rows:
-            parts = ["%s: %s" % (c, " ".join("%s=%s" % (k, v) for k, v in kv.items()
-                                             if k not in ("flow", "seconds")))
-                     for c, kv in others.items() if c.startswith("gcut")]
-            print("- %s: %s" % (name, "; ".join(parts)))
+    # ordering time inside the ordered columns' seconds
+    for name, info, res, notes, flows, others in rows:
+        parts = ["%s %s s" % (c, kv["order_seconds"]) for c, kv in others.items()
+                 if c in OPT_MODES and float(kv.get("order_seconds", 0)) > 0]
+        if parts:
+            print("- %s: ordering time included above: %s" % (name, ", ".join(parts)))
     print()
     print("Command: `scripts/bench_maxflow.py %s`" % " ".join(shlex.quote(x) for x in sys.argv[1:]))
     try:

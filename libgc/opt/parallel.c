@@ -22,6 +22,10 @@
 #include <pthread.h>
 #include <string.h>
 #include "opt_internal.h"
+#ifdef GCUT_OPT_TIMING
+#include <stdio.h>
+#include <time.h>
+#endif
 
 typedef struct block_job {
     gcut_graph *g;
@@ -62,6 +66,9 @@ static void *block_run(void *arg)
     block_job *jb = (block_job *)arg;
     gcut_graph *g = jb->g;
     gcut_index lo = jb->lo, hi = jb->hi, m = 2 * g->n_edges, a, k = 0;
+#ifdef GCUT_OPT_TIMING
+    double w0 = gcut__opt_now();
+#endif
     /* internal edges, in arc order */
     for (a = 0; a < m; a++) {
         gcut_index sa = GCUT__SISTER(g->arcs, a), u, v;
@@ -70,11 +77,31 @@ static void *block_run(void *arg)
         v = g->arcs[sa].head;
         if (u >= lo && u < hi && v >= lo && v < hi) jb->elist[k++] = a;
     }
+#ifdef GCUT_OPT_TIMING
+    struct timespec c0, c1, c2;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+#endif
     gcut__shadow_fill(g, &jb->sh, NULL, NULL, lo, jb->elist, jb->ne, jb->amap);
+#ifdef GCUT_OPT_TIMING
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+#endif
     jb->st = gcut__maxflow_bk(&jb->sh.g, 0, &jb->flow);
+#ifdef GCUT_OPT_TIMING
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c2);
+    fprintf(stderr, "block %ld: fill cpu %.3f bk cpu %.3f\n", (long)lo, (c1.tv_sec - c0.tv_sec) + 1e-9 * (c1.tv_nsec - c0.tv_nsec), (c2.tv_sec - c1.tv_sec) + 1e-9 * (c2.tv_nsec - c1.tv_nsec));
+#endif
     if (jb->st != GCUT_OK) return NULL;
+#ifdef GCUT_OPT_TIMING
+    double w1 = gcut__opt_now();
+#endif
     exact_depths(&jb->sh.g);
+#ifdef GCUT_OPT_TIMING
+    double w2 = gcut__opt_now();
+#endif
     gcut__shadow_writeback(g, &jb->sh, NULL, lo, jb->amap, 0);
+#ifdef GCUT_OPT_TIMING
+    fprintf(stderr, "block %ld: wall %.3f  (to bk end %.3f, depths %.3f)\n", (long)lo, gcut__opt_now() - w0, w1 - w0, w2 - w1);
+#endif
     return NULL;
 }
 
@@ -99,6 +126,9 @@ gcut_status gcut_graph_maxflow_parallel(gcut_graph *g, int threads, double *flow
     gcut_index n, m, h, a;
     gcut_status st = GCUT_OK;
     int b, started = 0;
+#ifdef GCUT_OPT_TIMING
+    double t_start = gcut__opt_now();
+#endif
 
     if (g == NULL) return GCUT_EINVAL;
     n = g->n_nodes;
@@ -135,12 +165,18 @@ gcut_status gcut_graph_maxflow_parallel(gcut_graph *g, int threads, double *flow
                                  "maxflow (threads)");
         if (st == GCUT_OK) st = gcut__shadow_alloc(g, &jb[b].sh, jb[b].hi - jb[b].lo, 2 * jb[b].ne);
     }
+#ifdef GCUT_OPT_TIMING
+    fprintf(stderr, "parallel: setup %.3f\n", gcut__opt_now() - t_start);
+#endif
     if (st == GCUT_OK) {
         if (pthread_create(&th, NULL, block_run, &jb[1]) == 0) started = 1;
         block_run(&jb[0]);
         if (started) pthread_join(th, NULL);
         else block_run(&jb[1]);
     }
+#ifdef GCUT_OPT_TIMING
+    fprintf(stderr, "parallel: blocks done %.3f (block flows %g %g)\n", gcut__opt_now() - t_start, jb[0].flow, jb[1].flow);
+#endif
     for (b = 0; b < 2; b++) {
         if (jb[b].st != GCUT_OK && st == GCUT_OK) {
             st = jb[b].st;
@@ -181,5 +217,12 @@ gcut_status gcut_graph_maxflow_parallel(gcut_graph *g, int threads, double *flow
 #ifdef GCUT_OPT_DEBUG
     if (gcut__graph_check(g) != 0) return GCUT_EINVAL;
 #endif
+#ifdef GCUT_OPT_TIMING
+    fprintf(stderr, "parallel: merge start %.3f (%ld marked)\n", gcut__opt_now() - t_start, (long)g->n_changed);
+    st = gcut_graph_maxflow(g, GCUT_REUSE_TREES, flow);
+    fprintf(stderr, "parallel: done %.3f\n", gcut__opt_now() - t_start);
+    return st;
+#else
     return gcut_graph_maxflow(g, GCUT_REUSE_TREES, flow);
+#endif
 }
