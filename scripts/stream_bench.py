@@ -78,7 +78,8 @@ class Collector:
         r = self.C.result_t.decode(data)
         self.results.append({"t": t, "frame_id": r.frame_id, "lat_ms": (t - r.input_publish_us) / 1e3,
                              "energy": r.energy, "warm": r.warm_start, "worker": r.worker,
-                             "compute_s": r.seconds_compute})
+                             "compute_s": r.seconds_compute,
+                             "cpu_s": r.cpu_seconds_compute})
 
     def on_status(self, ch, data):
         s = self.C.status_t.decode(data)
@@ -134,7 +135,7 @@ def steady_fps(res, skip=1):
 
 
 def run_single(C, spec, pairs, seconds, warm):
-    extra = ["--warm-start"] if warm else []
+    extra = [] if not warm else ["--warm-start"] if warm is True else ["--warm-cycles", str(warm)]
     # 1. throughput: input outruns the compute
     p = start_stream(spec, 0, extra + ["--policy", "keep-latest"])
     col = Collector(C)
@@ -149,6 +150,7 @@ def run_single(C, spec, pairs, seconds, warm):
     col.spin(0.3)
     fps = steady_fps(col.results)
     comp = [r["compute_s"] for r in col.results[2:]]
+    cpu = [r["cpu_s"] for r in col.results[2:]]
     energies = [r["energy"] for r in col.results]
     # 2. latency at 70 % of that rate, nothing dropped
     rate = 0.7 * fps if fps == fps else 0.7 / max(1e-3, pct(comp, 0.5))
@@ -168,6 +170,7 @@ def run_single(C, spec, pairs, seconds, warm):
     sh = [s for s in col2.status if s["code"] == "shutdown"]
     drops = sh[-1]["dropped"] if sh else -1
     return {"warm": warm, "fps": fps, "compute_median_s": pct(comp, 0.5),
+            "cpu_median_s": pct(cpu, 0.5), "results": len(col.results),
             "mean_energy": sum(energies) / max(1, len(energies)),
             "latency_rate": rate, "published": box.get("n", 0), "received_results": len(col2.results),
             "dropped": drops, "lat_median_ms": pct(lat, 0.5), "lat_p95_ms": pct(lat, 0.95)}
@@ -235,7 +238,7 @@ def main():
     res = {"command": "scripts/stream_bench.py --seconds %g --cases %s" % (a.seconds, a.cases),
            "load_before": os.getloadavg()}
     if a.cases in ("all", "single"):
-        res["single"] = [run_single(C, a.spec, pairs, a.seconds, warm) for warm in (False, True)]
+        res["single"] = [run_single(C, a.spec, pairs, a.seconds, warm) for warm in (False, True, 1)]
     if a.cases in ("all", "workers"):
         res["workers"] = run_workers(C, a.spec, pairs, a.seconds, a.out)
     res["load_after"] = os.getloadavg()
@@ -245,15 +248,19 @@ def main():
           "load average before/after %.1f/%.1f)\n" % (res["command"], os.path.basename(a.spec),
                                                       res["load_before"][0], res["load_after"][0]))
     if "single" in res:
-        print("| warm start | frames/s (input 20/s, keep-latest) | compute s/frame (median) | "
-              "latency median ms | latency p95 ms | at rate /s | dropped | mean energy |")
-        print("|---|---|---|---|---|---|---|---|")
+        print("| warm start | frames/s (input 20/s, keep-latest) | compute s/frame wall (median) | "
+              "compute CPU s/frame (median) | frames/s by CPU time | latency median ms | "
+              "latency p95 ms | at rate /s | dropped | mean energy |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
         for r in res["single"]:
-            print("| %s | %.2f | %.3f | %.0f | %.0f | %.2f | %d | %.0f |" % (
-                "on" if r["warm"] else "off", r["fps"], r["compute_median_s"], r["lat_median_ms"],
-                r["lat_p95_ms"], r["latency_rate"], r["dropped"], r["mean_energy"]))
-        off, on = res["single"]
-        print("\nwarm start: %.2fx the frames/s of cold" % (on["fps"] / off["fps"]))
+            name = {False: "off", True: "on (spec's cycles)"}.get(r["warm"], "on, %s cycle(s)" % r["warm"])
+            print("| %s | %.2f | %.3f | %.3f | %.2f | %.0f | %.0f | %.2f | %d | %.0f |" % (
+                name, r["fps"], r["compute_median_s"], r["cpu_median_s"], 1.0 / r["cpu_median_s"],
+                r["lat_median_ms"], r["lat_p95_ms"], r["latency_rate"], r["dropped"], r["mean_energy"]))
+        off = res["single"][0]
+        for on in res["single"][1:]:
+            print("\nwarm start (%s): %.2fx the frames/s of cold, mean energy %+.2f %%" % (
+                on["warm"], on["fps"] / off["fps"], 100.0 * (on["mean_energy"] / off["mean_energy"] - 1)))
     if "workers" in res:
         w = res["workers"]
         print("\n| workers (one core each) | results/s | results per worker |")

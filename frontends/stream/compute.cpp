@@ -460,6 +460,7 @@ private:
         }
         double cycles = 0;
         gcut_spec_get_param(s_, "cycles", &cycles);
+        if (warm_cycles_ > 0) cycles = warm_cycles_;
         gcut_mrf_free(mrf_);
         mrf_ = nullptr;
         if (gcut_mrf_create(&mrf_, (gcut_index)n, nl, nullptr) != GCUT_OK ||
@@ -541,7 +542,10 @@ public:
         return n;
     }
 
+    void set_warm_cycles(int n) override { warm_cycles_ = n; }
+
 private:
+    int warm_cycles_ = 0;
     int warm_ok_ = 0;   // 0 not yet checked, 1 verified, -1 unavailable
     std::string notice_;
     int width_ = 0;

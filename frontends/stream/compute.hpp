@@ -47,6 +47,8 @@ public:
     // A one-off message for the status channel ("" if none), e.g. whether warm
     // starts are possible with this spec.
     virtual std::string take_notice() { return ""; }
+    // Expansion cycles for warm-started frames (0: as the spec says).
+    virtual void set_warm_cycles(int n) { (void)n; }
 };
 
 // Loads SPEC (a .gce file); `sets` are the --set overrides.

@@ -25,6 +25,7 @@
 #include <dirent.h>
 #include <glob.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #include <lcm/lcm.h>
 #include <opencv2/core.hpp>
@@ -62,6 +63,13 @@ double mono_s()
         .count();
 }
 
+double thread_cpu_s()
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0.0;
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
 // ---- options ---------------------------------------------------------------
 enum class Policy { DropOldest, KeepLatest, Block };
 const char *policy_name(Policy p)
@@ -78,6 +86,7 @@ struct Options {
                 params = "GCUT_PARAM";
     gcs::ParamList sets;
     bool warm = false;
+    int warm_cycles = 0;
     std::string source = "lcm";
     int worker = 0, n_workers = 1;
     Policy policy = Policy::DropOldest;
@@ -95,6 +104,7 @@ void usage(FILE *f)
     std::fprintf(f,
         "usage: gcut-stream SPEC [--lcm URL] [--lcm-out URL] [--in CHANNEL] [--out CHANNEL]\n"
         "                   [--status CHANNEL] [--params CHANNEL] [--set P=V ...] [--warm-start]\n"
+        "                   [--warm-cycles N]\n"
         "                   [--source lcm|files:GLOB|dir:PATH|video:PATH] [--worker K/N]\n"
         "                   [--policy drop-oldest|keep-latest|block] [--queue N]\n"
         "                   [--max-frames N] [--max-bytes N] [--status-period S] [--quiet]\n"
@@ -153,6 +163,14 @@ bool parse_args(int argc, char **argv, Options &o, std::string &err)
         else if (a == "--set") {
             if (!(v = val("--set")) || !parse_set(v, o.sets, err)) return false;
         } else if (a == "--warm-start") o.warm = true;
+        else if (a == "--warm-cycles") {
+            if (!(v = val("--warm-cycles")) || !parse_long(v, 0, 1000, &n)) {
+                err = "--warm-cycles expects 0..1000";
+                return false;
+            }
+            o.warm_cycles = (int)n;
+            o.warm = true;
+        }
         else if (a == "--quiet") o.quiet = true;
         else if (a == "--print-engine") o.print_engine = true;
         else if (a == "--source") { if (!(v = val("--source"))) return false; o.source = v; }
@@ -576,6 +594,7 @@ void compute_loop(Stream &s)
             continue;
         }
         double t1 = mono_s();
+        double c1 = thread_cpu_s();
         gcs::ComputeResult r;
         if (!s.compute->run(imgs, s.o.warm, r, err)) {
             bad_input(s, "compute", "frame " + std::to_string(f->frame_id) + ": " + err,
@@ -584,6 +603,7 @@ void compute_loop(Stream &s)
             continue;
         }
         double t2 = mono_s();
+        double c2 = thread_cpu_s();
         std::string note = s.compute->take_notice();
         if (!note.empty()) send_status(s, gcut_msgs::status_t::INFO, "warm-start", note, f->frame_id);
         gcut_msgs::result_t m;
@@ -606,6 +626,7 @@ void compute_loop(Stream &s)
         m.warm_start = r.warm_start;
         m.seconds_decode = t1 - t0;
         m.seconds_compute = t2 - t1;
+        m.cpu_seconds_compute = c2 - c1;
         m.n_params = (int32_t)r.params.size();
         for (auto &kv : r.params) {
             m.param_names.push_back(kv.first);
@@ -805,6 +826,7 @@ int main(int argc, char **argv)
     if (!s.o.quiet && s.compute->engine() != "spec")
         std::fprintf(stderr, "gcut-stream: note: libgcut has no spec API yet; %s runs on the "
                      "built-in stereo model (%s)\n", s.o.spec.c_str(), s.compute->engine().c_str());
+    s.compute->set_warm_cycles(s.o.warm_cycles);
     s.queue.reset(new FrameQueue(s.o.policy, (size_t)s.o.queue));
     bool lcm_source = s.o.source == "lcm";
     std::string kind = s.o.source.substr(0, s.o.source.find(':'));
