@@ -140,32 +140,35 @@ def run_kz2(args, lib):
 
 def run_multicam(args, lib):
     d = os.path.join(args.data, "multiview", "tsukuba")
-    cols = [1, 2, 3, 4, 5]
-    imgs = [rgb(os.path.join(d, "scene1.row3.col%d.ppm" % c)) for c in cols]
-    # a point at disparity d in col3 is at x - d in col4, x + d in col2 (README)
-    offs = [float(3 - c) for c in cols]
-    ref = cols.index(3)
     gt = gray(os.path.join(d, "truedisp.row3.col3.pgm")) / 16.0
     known = gt > 0
-    # views ordered so that "adjacent" pairs are the chain col1-col2-...-col5
     os.makedirs(args.out, exist_ok=True)
     rows = []
     for mode in args.pairs.split(","):
+        # star: the reference col3 with each other view (4 pairs, like the thesis'
+        # centre-left/right/top/bottom); all: the 10 pairs; adjacent: the chain
+        # col1-col2-col3-col4-col5 (4 pairs).  View 0 of the scene is listed first.
+        cols = [3, 1, 2, 4, 5] if mode == "star" else [1, 2, 3, 4, 5]
+        imgs = [rgb(os.path.join(d, "scene1.row3.col%d.ppm" % c)) for c in cols]
+        # a point at disparity d in col3 is at x - d in col4, x + d in col2 (data README)
+        offs = [float(3 - c) for c in cols]
+        ref = cols.index(3)
         opts = dict(args.opt)
-        opts["PAIRS"] = 0 if mode == "adjacent" else 1
+        opts["PAIRS"] = {"adjacent": 0, "all": 1, "star": 2}[mode]
         sc = Scene(lib, imgs, offs, 16, opts)
         lab, energy = sc.multicam()
         disp = lab[ref]
         err = 100.0 * (disp != gt)[known].mean()
         gross = 100.0 * (np.abs(disp - gt) > 1)[known].mean()
-        npairs = 4 if mode == "adjacent" else 10
+        npairs = 10 if mode == "all" else 4
         Image.fromarray(np.clip(disp * 16, 0, 255).astype(np.uint8)).save(
-            os.path.join(args.out, "multicam_tsukuba_%dpairs.png" % npairs))
-        rows.append((npairs, err, gross, sc.stat("K"), sc.stat("LAMBDA"), sc.stat("SECONDS"), sc.stat("MOVES")))
-    print("| interacting pairs | errors % | gross errors % | K | lambda | seconds | moves |")
-    print("|---|---|---|---|---|---|---|")
+            os.path.join(args.out, "multicam_tsukuba_%s.png" % mode))
+        rows.append((mode, npairs, err, gross, sc.stat("K"), sc.stat("LAMBDA"), sc.stat("SECONDS"),
+                     sc.stat("MOVES")))
+    print("| pairs | interacting pairs | errors % | gross errors % | K | lambda | seconds | moves |")
+    print("|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print("| %d | %.2f | %.2f | %.2f | %.2f | %.2f | %d |" % r)
+        print("| %s | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %d |" % r)
 
 
 def main():
@@ -174,7 +177,7 @@ def main():
     ap.add_argument("--data", default="../shared/data")
     ap.add_argument("--lib", default="build/lib/libgcut.so")
     ap.add_argument("--sets", default="tsukuba,venus,teddy")
-    ap.add_argument("--pairs", default="adjacent,all")
+    ap.add_argument("--pairs", default="star,all", help="comma list of star, all, adjacent")
     ap.add_argument("--out", default="build/scene")
     ap.add_argument("--quick", action="store_true", help="kz2: skip the occlusion (fill off) run")
     ap.add_argument("--set", action="append", default=[], help="OPTION=VALUE, e.g. K=20 DATA_POWER=1")

@@ -39,7 +39,6 @@ typedef struct pair_t {
     double b;            /* quadratic coefficient */
     double babs;         /* sum of |contributions| to b (tolerance scale) */
     double bplus;        /* scratch: sum of positive cubic coefficients on this pair */
-    double splus;        /* scratch: their |contributions| */
     double fwd, rev;     /* capacities applied to the graph edge (i->j, j->i) */
     unsigned char hard;  /* bit 0: (x_i,x_j)=(0,1) forbidden; bit 1: (1,0) forbidden */
 } pair_t;
@@ -79,6 +78,10 @@ struct gcut_energy {
     gcut_index nsolved;      /* variables that have a value in x */
     gcut_index nnodes, capnodes;
     double *cs, *ct;         /* t-link capacities applied per graph node */
+    /* scratch for bulk graph building (fresh solves) */
+    gcut_index *bi, *bj;
+    double *bc, *br;
+    gcut_index capbuf;
 };
 
 #define HAS_VALUE_LIMIT(v) ((v) <= GCUT_ENERGY_VALUE_MAX && (v) >= -GCUT_ENERGY_VALUE_MAX)
@@ -258,7 +261,7 @@ static gcut_index pair_get(gcut_energy *e, gcut_index i, gcut_index j)
     p->i = i; p->j = j; p->edge = -1;
     p->next = vi->head;
     vi->head = t;
-    p->b = p->babs = p->bplus = p->splus = p->fwd = p->rev = 0.0;
+    p->b = p->babs = p->bplus = p->fwd = p->rev = 0.0;
     p->hard = 0;
     if (vi->deg == HEAVY) {
         if (hash_room(e, 1) == 0) hash_put(e, t);
@@ -321,8 +324,41 @@ gcut_status gcut_energy_create(gcut_energy **out, gcut_index var_hint, gcut_inde
     return GCUT_OK;
 }
 
+static void free_bufs(gcut_energy *e)
+{
+    gcut__free(&e->mem, e->bi, (size_t)e->capbuf * sizeof(gcut_index));
+    gcut__free(&e->mem, e->bj, (size_t)e->capbuf * sizeof(gcut_index));
+    gcut__free(&e->mem, e->bc, (size_t)e->capbuf * sizeof(double));
+    gcut__free(&e->mem, e->br, (size_t)e->capbuf * sizeof(double));
+    e->bi = e->bj = NULL; e->bc = e->br = NULL; e->capbuf = 0;
+}
+
+/* buffers for n bulk items; -1 when they cannot be had (then: one call per item) */
+static int bufs(gcut_energy *e, gcut_index n)
+{
+    size_t ni, nd;
+    if (n <= e->capbuf) return 0;
+    free_bufs(e);
+    if (n < 1024) n = 1024;
+    if (gcut__mul_size((size_t)n, sizeof(double), &nd) != 0) return -1;
+    ni = (size_t)n * sizeof(gcut_index);
+    e->bi = (gcut_index *)gcut__alloc(&e->mem, ni);
+    e->bj = (gcut_index *)gcut__alloc(&e->mem, ni);
+    e->bc = (double *)gcut__alloc(&e->mem, nd);
+    e->br = (double *)gcut__alloc(&e->mem, nd);
+    if (!e->bi || !e->bj || !e->bc || !e->br) {
+        gcut__free(&e->mem, e->bi, ni); gcut__free(&e->mem, e->bj, ni);
+        gcut__free(&e->mem, e->bc, nd); gcut__free(&e->mem, e->br, nd);
+        e->bi = e->bj = NULL; e->bc = e->br = NULL;
+        return -1;
+    }
+    e->capbuf = n;
+    return 0;
+}
+
 static void free_graph_state(gcut_energy *e)
 {
+    free_bufs(e);
     gcut_graph_free(e->g);
     e->g = NULL;
     gcut__free(&e->mem, e->cs, (size_t)e->capnodes * sizeof(double));
@@ -645,18 +681,18 @@ gcut_status gcut_energy_add_hard2(gcut_energy *e, gcut_index x, gcut_index y, in
 
 /* ---- regularity ------------------------------------------------------------------ */
 
-/* Compute bplus/splus per pair from the positive cubic coefficients. */
+/* Compute bplus per pair from the positive cubic coefficients (babs already
+ * holds the |contributions| of the triples, added in put3). */
 static void cubic_to_pairs(gcut_energy *e)
 {
     gcut_index t, k;
-    if (e->ntrip == 0) return; /* every pair was created with bplus = splus = 0 */
-    for (t = 0; t < e->npairs; t++) { e->pairs[t].bplus = 0.0; e->pairs[t].splus = 0.0; }
+    if (e->ntrip == 0) return; /* every pair was created with bplus = 0 */
+    for (t = 0; t < e->npairs; t++) e->pairs[t].bplus = 0.0;
     for (t = 0; t < e->ntrip; t++) {
         triple_t *tr = &e->trip[t];
         for (k = 0; k < 3; k++) {
             pair_t *p = &e->pairs[tr->p[k]];
             if (tr->c > 0) p->bplus += tr->c;
-            p->splus += tr->cabs;
         }
     }
 }
@@ -666,7 +702,7 @@ static double pair_excess(const gcut_energy *e, const pair_t *p, double *raw)
 {
     double ex = p->b + p->bplus;
     *raw = ex;
-    if (ex > 0 && ex <= e->tol * (p->babs + p->splus)) return 0.0;
+    if (ex > 0 && ex <= e->tol * p->babs) return 0.0;
     return ex;
 }
 
@@ -816,7 +852,25 @@ static gcut_status build(gcut_energy *e, int reuse)
             if (e->v[v].node < 0 && (rc = new_node(e, &e->v[v].node)) != GCUT_OK) return rc;
     }
     /* pairs: b' = b + bplus <= 0 (clamped); edge i->j with w = -b', unary -w on x_j */
-    for (t = 0; t < e->npairs; t++) {
+    if (!reuse && bufs(e, e->npairs) == 0) {
+        gcut_index nb = 0, base = gcut_graph_edge_count(e->g);
+        for (t = 0; t < e->npairs; t++) {
+            pair_t *p = &e->pairs[t];
+            double w = -(p->b + p->bplus), fwd, rev;
+            if (w < 0) w = 0.0;
+            e->v[p->j].tu -= w;
+            fwd = (p->hard & 1) ? GCUT_INF : w;
+            rev = (p->hard & 2) ? GCUT_INF : 0.0;
+            p->fwd = fwd;
+            p->rev = rev;
+            if (fwd == 0.0 && rev == 0.0) { p->edge = -1; continue; }
+            p->edge = base + nb;
+            e->bi[nb] = p->i; e->bj[nb] = p->j; e->bc[nb] = fwd; e->br[nb] = rev;
+            nb++;
+        }
+        if (nb > 0 && (rc = gcut_graph_add_edges(e->g, (size_t)nb, e->bi, e->bj, e->bc, e->br)) != GCUT_OK)
+            return gfail(e, rc, "add edges");
+    } else for (t = 0; t < e->npairs; t++) {
         pair_t *p = &e->pairs[t];
         double w = -(p->b + p->bplus), fwd, rev;
         if (w < 0) w = 0.0; /* within tolerance (regularity was checked) */
@@ -871,6 +925,18 @@ static gcut_status build(gcut_energy *e, int reuse)
         tr->applied = c;
     }
     /* unary t-links: a > 0 -> s->v (cut when x = 1); a < 0 -> v->t (cut when x = 0) */
+    if (!reuse && bufs(e, e->nvars) == 0) {
+        for (v = 0; v < e->nvars; v++) {
+            double u = e->v[v].tu, s = u > 0 ? u : 0.0, tt = u < 0 ? -u : 0.0;
+            if (e->v[v].hard1 & 2) s = GCUT_INF;
+            if (e->v[v].hard1 & 1) tt = GCUT_INF;
+            e->bi[v] = v; e->bc[v] = s; e->br[v] = tt;
+        }
+        if (e->nvars > 0 && (rc = gcut_graph_add_tweights_bulk(e->g, (size_t)e->nvars, e->bi, e->bc, e->br)) != GCUT_OK)
+            return gfail(e, rc, "t-links");
+        for (v = 0; v < e->nvars; v++) { e->cs[v] = e->bc[v]; e->ct[v] = e->br[v]; }
+        return GCUT_OK;
+    }
     for (v = 0; v < e->nvars; v++) {
         double u = e->v[v].tu, s = u > 0 ? u : 0.0, tt = u < 0 ? -u : 0.0;
         if (e->v[v].hard1 & 2) s = GCUT_INF;   /* x = 1 forbidden */

@@ -168,7 +168,7 @@ gcut_status gcut__kz2_build(gcut_scene *s, int alpha, const int *disp)
 
 gcut_status gcut_scene_kz2(gcut_scene *s, int *disp, unsigned char *occluded, double *energy)
 {
-    double t0, E, Enew, val, tm;
+    double t0, E, Enew, tm;
     int cyc, maxcyc, i, changed, *cur = disp, *nw = NULL;
     long move = 0, last_change = -1, *done_at = NULL; /* move index of alpha's last expansion */
     long p;
@@ -204,7 +204,7 @@ gcut_status gcut_scene_kz2(gcut_scene *s, int *disp, unsigned char *occluded, do
             done_at[alpha] = move++;
             if ((rc = gcut__kz2_build(s, alpha, cur)) != GCUT_OK) goto out;
             tm = gcut__seconds();
-            rc = gcut_energy_minimize(s->en, 0, &val);
+            rc = gcut_energy_minimize(s->en, 0, NULL);
             s->st_maxflow += gcut__seconds() - tm;
             s->st_moves++;
             if (rc != GCUT_OK) { rc = kfail(s, rc, "kz2: move %d: %s", alpha, gcut_energy_errmsg(s->en)); goto out; }

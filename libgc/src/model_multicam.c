@@ -227,7 +227,7 @@ gcut_status gcut__mc_build(gcut_scene *s, int alpha, const int *lab)
 
 gcut_status gcut_scene_multicam(gcut_scene *s, int *labels, double *energy)
 {
-    double t0, E, Enew, val, tm;
+    double t0, E, Enew, tm;
     int cyc, maxcyc, i, changed, *nw = NULL, init;
     long p, NT, move = 0, last_change = -1, *done_at = NULL;
     gcut_status rc;
@@ -257,7 +257,7 @@ gcut_status gcut_scene_multicam(gcut_scene *s, int *labels, double *energy)
             done_at[alpha] = move++;
             if ((rc = gcut__mc_build(s, alpha, labels)) != GCUT_OK) goto out;
             tm = gcut__seconds();
-            rc = gcut_energy_minimize(s->en, 0, &val);
+            rc = gcut_energy_minimize(s->en, 0, NULL);
             s->st_maxflow += gcut__seconds() - tm;
             s->st_moves++;
             if (rc != GCUT_OK) { rc = mfail(s, rc, "multicam: move %d: %s", alpha, gcut_energy_errmsg(s->en)); goto out; }
