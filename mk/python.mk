@@ -22,9 +22,11 @@ TEST_TARGETS += test-python test-rust
 .PHONY: python-lib test-python test-rust
 python-lib: $(PY_PKG_LIB)
 
+# (a hung library call must not hang `make test`: 15 min cap, tracebacks after 5)
 test-python: $(PY_PKG_LIB) $(LIB_SO)
 	GCUT_LIBRARY=$(abspath $(LIB_LINK)) PYTHONPATH=$(abspath $(PY_PKG_DIR)) \
-	    $(PYTHON) -m pytest -q -p no:cacheprovider tests/python
+	    timeout 900 $(PYTHON) -m pytest -q -p no:cacheprovider -o faulthandler_timeout=300 \
+	    tests/python
 
 test-rust: $(LIB_SO)
 	@if command -v cargo >/dev/null 2>&1; then \
