@@ -14,10 +14,11 @@ pytestmark = pytest.mark.skipif(not gcut._ffi.has("gcut_spec_parse"),
 
 
 def stereogram(h=40, w=64, disp=3, seed=0):
-    """A random-dot pair: right(x) = left(x + disp), so every pixel has disparity disp."""
+    """A random-dot pair with left(x) = right(x - disp) (Middlebury's convention:
+    left pixel x matches right pixel x - d), so every pixel has disparity disp."""
     rng = np.random.default_rng(seed)
     big = rng.integers(0, 256, (h, w + disp, 3)).astype(np.uint8)
-    return big[:, disp:disp + w], big[:, :w]
+    return big[:, :w], big[:, disp:disp + w]
 
 
 @pytest.mark.skipif(not os.path.exists(STEREO), reason="energies/stereo-potts.gce missing")
@@ -32,6 +33,13 @@ def test_stereo_spec_recovers_constant_disparity():
     assert lab.shape == left.shape[:2] and lab.dtype == np.float32
     # away from the left border (no match there) the disparity is the true one
     assert (lab[:, 8:] == 3).mean() > 0.98
+    # the costs the spec built: zero at the true disparity (exact match), BT elsewhere
+    s.build()
+    D = s.data_costs().reshape(lab.shape + (8,))
+    assert D.dtype == np.float32 and (D[:, 8:, 3] == 0).all()
+    assert (D[:, 8:].argmin(axis=-1) == 3).mean() > 0.5
+    assert s.weights().shape == (len(gcut.grid_offsets(4)), lab.size)
+    assert list(s.label_values()) == list(range(8))
     main = out[s.outputs[0]]
     assert np.allclose(main[:, 8:][lab[:, 8:] == 3], 30)    # disparity x scale
     assert s.energy is not None and s.stats.get("labels") == 8

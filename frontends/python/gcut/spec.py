@@ -71,6 +71,12 @@ _DECLS = {
     "gcut_spec_output": (ctypes.c_int, [_P, ctypes.c_int, _cs, ctypes.POINTER(_Array)]),
     "gcut_spec_stat": (ctypes.c_int, [_P, ctypes.c_int, _pd]),
     "gcut_spec_set_progress": (ctypes.c_int, [_P, _ffi.PROGRESS_FN, _P]),
+    "gcut_spec_data_costs": (ctypes.c_int, [_P, ctypes.POINTER(ctypes.POINTER(ctypes.c_float)),
+                                            ctypes.POINTER(ctypes.c_size_t), _pi]),
+    "gcut_spec_weights": (ctypes.c_int, [_P, ctypes.POINTER(ctypes.POINTER(ctypes.c_double)),
+                                         ctypes.POINTER(ctypes.c_size_t), _pi]),
+    "gcut_spec_label_values": (ctypes.c_int, [_P, ctypes.POINTER(ctypes.POINTER(ctypes.c_double)),
+                                              _pi]),
 }
 for _name, (_res, _args) in _DECLS.items():
     _f = getattr(_ffi.lib, _name, None)
@@ -246,6 +252,43 @@ class Spec(object):
         arr = _Array(w, h, d, c, buf.ctypes.data_as(ctypes.POINTER(ctypes.c_float)))
         self._check(fn("gcut_spec_bind")(self._handle(), _enc(name), ctypes.byref(arr)),
                     "bind(%s)" % name)
+
+    # ---- built costs --------------------------------------------------------------------
+    def build(self, inputs=None, params=None):
+        """Evaluate data costs, weights and fixed sites without optimising."""
+        for k, v in (params or {}).items():
+            self.set_param(k, v)
+        for k, v in (inputs or {}).items():
+            self.bind(k, v)
+        self._check(fn("gcut_spec_build")(self._handle()), "build")
+
+    def data_costs(self):
+        """float32 copy of the built data costs, shape (n_sites, n_labels)."""
+        p = ctypes.POINTER(ctypes.c_float)()
+        n, L = ctypes.c_size_t(), ctypes.c_int()
+        self._check(fn("gcut_spec_data_costs")(self._handle(), ctypes.byref(p), ctypes.byref(n),
+                                               ctypes.byref(L)), "data_costs")
+        if not n.value:
+            return np.zeros((0, max(L.value, 0)), dtype=np.float32)
+        return np.ctypeslib.as_array(p, shape=(n.value,)).copy().reshape(-1, L.value)
+
+    def weights(self):
+        """float64 copy of the built edge weights, shape (n_offsets, n_sites), in
+        the order of gcut.grid_offsets (weight of p -> p + offset)."""
+        p = ctypes.POINTER(ctypes.c_double)()
+        n, k = ctypes.c_size_t(), ctypes.c_int()
+        self._check(fn("gcut_spec_weights")(self._handle(), ctypes.byref(p), ctypes.byref(n),
+                                            ctypes.byref(k)), "weights")
+        if not n.value:
+            return np.zeros((max(k.value, 0), 0))
+        return np.ctypeslib.as_array(p, shape=(n.value,)).copy().reshape(k.value, -1)
+
+    def label_values(self):
+        p = ctypes.POINTER(ctypes.c_double)()
+        L = ctypes.c_int()
+        self._check(fn("gcut_spec_label_values")(self._handle(), ctypes.byref(p), ctypes.byref(L)),
+                    "label_values")
+        return np.ctypeslib.as_array(p, shape=(L.value,)).copy() if L.value > 0 else np.zeros(0)
 
     # ---- running ----------------------------------------------------------------------
     def _output(self, i, name=None):
