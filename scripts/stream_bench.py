@@ -253,7 +253,7 @@ def main():
               "latency p95 ms | at rate /s | dropped | mean energy |")
         print("|---|---|---|---|---|---|---|---|---|---|")
         for r in res["single"]:
-            name = {False: "off", True: "on (spec's cycles)"}.get(r["warm"], "on, %s cycle(s)" % r["warm"])
+            name = "off" if r["warm"] is False else "on (spec's cycles)" if r["warm"] is True else "on, %s cycle(s)" % r["warm"]
             print("| %s | %.2f | %.3f | %.3f | %.2f | %.0f | %.0f | %.2f | %d | %.0f |" % (
                 name, r["fps"], r["compute_median_s"], r["cpu_median_s"], 1.0 / r["cpu_median_s"],
                 r["lat_median_ms"], r["lat_p95_ms"], r["latency_rate"], r["dropped"], r["mean_energy"]))

@@ -512,8 +512,20 @@ void on_param(const lcm_recv_buf_t *rbuf, const char *channel, void *ud)
     }
     gcs::ParamList l;
     for (int i = 0; i < p.n; i++) l.emplace_back(p.names[i], p.values[i]);
-    std::lock_guard<std::mutex> lk(s.pend_m);
-    s.pending.emplace_back(p.seq, l);
+    bool flood = false;
+    {
+        std::lock_guard<std::mutex> lk(s.pend_m);
+        // bounded: a flood of changes while one frame computes keeps the newest 64
+        if (s.pending.size() >= 64) {
+            s.pending.erase(s.pending.begin());
+            flood = true;
+        }
+        s.pending.emplace_back(p.seq, l);
+    }
+    if (flood)
+        send_status(s, gcut_msgs::status_t::WARNING, "param",
+                    "more than 64 parameter changes pending: the oldest was discarded", p.seq,
+                    channel);
 }
 
 // ---- decoding images ----------------------------------------------------------
