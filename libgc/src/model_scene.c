@@ -196,8 +196,8 @@ static float bt(const gcut_scene *s, int i, long p, int j, long q, double power,
         sum += a < b ? a : b;
     }
     v = sum / C;
-    if (power == 2) v = v * v;
     if (v > trunc) v = trunc;
+    if (power == 2) v = v * v;
     return (float)v;
 }
 

@@ -74,8 +74,8 @@ static double bt_ref(const scene_def *d, int i, long p, int j, long q, int power
         sum += r[0] < r[1] ? r[0] : r[1];
     }
     sum /= d->C;
-    if (power == 2) sum *= sum;
-    return sum > trunc ? trunc : sum;
+    if (sum > trunc) sum = trunc;
+    return power == 2 ? sum * sum : sum;
 }
 
 /* energy 4.4 of an arbitrary set of active assignments act[p*D+d] */
@@ -168,7 +168,7 @@ static gcut_scene *make_scene(scene_def *d)
     int v;
     for (v = 0; v < d->nv; v++) im[v] = d->img[v];
     if (gcut_scene_create(&s, d->nv, d->W, d->H, d->C, im, d->off, d->D, NULL) != GCUT_OK) return NULL;
-    /* the reference implementation below uses squared BT truncated at 30 */
+    /* the reference implementation below uses min(BT, 30)^2 */
     gcut_scene_set_option(s, GCUT_SCENE_DATA_POWER, 2);
     gcut_scene_set_option(s, GCUT_SCENE_TRUNC, 30);
     return s;
@@ -188,7 +188,7 @@ static void free_images(scene_def *d) { int v; for (v = 0; v < d->nv; v++) free(
 static int close_enough(double a, double b)
 {
     if (a == BIG || b == BIG) return a == b;
-    return fabs(a - b) <= 1e-6 * (1 + fabs(a));
+    return fabs(a - b) <= 1e-4 * (1 + fabs(a)); /* costs are stored as float */
 }
 
 /* ---- 1. BT costs ------------------------------------------------------------------ */
