@@ -60,6 +60,14 @@ typedef struct ectx {
 
 #define CHUNK 64
 
+/* double -> float without undefined behaviour: out of range gives +-inf. */
+static float f32(double v)
+{
+    if (v > 3.4028234663852886e38) return (float)GCUT_INF;
+    if (v < -3.4028234663852886e38) return -(float)GCUT_INF;
+    return (float)v;
+}
+
 /* ---- compiler -------------------------------------------------------------------- */
 typedef struct comp {
     gcut_spec *s;
@@ -108,7 +116,7 @@ static int emit(comp *C, const gcut__sx *src, int op, int level, int wide, int n
 static int emit_const(comp *C, const gcut__sx *src, double v)
 {
     int k = emit(C, src, I_CONST, 0, 0, 1);
-    if (k >= 0) C->p->ins[k].k = (float)v;
+    if (k >= 0) C->p->ins[k].k = f32(v);
     return k;
 }
 
@@ -640,7 +648,7 @@ static void binop(int op, float *o, const float *x, int sx, const float *y, int 
     case I_MUL: BL(u * v)
     case I_DIV: BL(u / v)
     case I_MOD: BL(v != 0 ? (float)fmod(u, v) : u)
-    case I_POW: BL((float)pow(u, v))
+    case I_POW: BL(f32(pow(u, v)))
     case I_MIN: BL(u < v ? u : v)
     case I_MAX: BL(u > v ? u : v)
     case I_ABSDIFF: BL(u > v ? u - v : v - u)
@@ -667,7 +675,7 @@ static void unop(int op, float *o, const float *x, gcut_index n)
     case I_ABS: UL(u < 0 ? -u : u)
     case I_SQ: UL(u * u)
     case I_SQRT: UL((float)sqrt(u))
-    case I_EXP: UL((float)exp(u))
+    case I_EXP: UL(f32(exp(u)))
     case I_LOG: UL((float)log(u))
     case I_FLOOR: UL((float)floor(u))
     case I_CEIL: UL((float)ceil(u))
@@ -714,6 +722,17 @@ gcut_status gcut__bt_prepare(gcut_spec *s, sp_input *in, int nb)
     }
     in->bt_lo[k] = lo; in->bt_hi[k] = hi; in->bt_val = pv;
     return GCUT_OK;
+}
+
+/* A shift for bt(): rounded, NaN -> 0, clamped to +-(W + 1) (beyond that every
+ * pixel uses the border sample anyway). */
+static long to_shift(float v, gcut_index W)
+{
+    double f = floor((double)v + 0.5), lim = (double)W + 1;
+    if (f != f) return 0;
+    if (f > lim) f = lim;
+    if (f < -lim) f = -lim;
+    return (long)f;
 }
 
 /* One channel of BT for n pixels: A at a[i], B at b[i] (already shifted). */
@@ -769,12 +788,12 @@ static void k_bt(gcut_spec *s, const ins *I, float *o, const float *dx, int wide
     int k = I->nb == 4, C = A->arr.c, c;
     gcut_index x;
     if (!wide_dx) {
-        long sh = (long)floor((double)dx[0] + 0.5);
+        long sh = to_shift(dx[0], A->arr.w);
         for (c = 0; c < C; c++) bt_chunk(A, B, k, row, c, sh, x0, nx, o + (size_t)c * stride, 0);
         return;
     }
     for (x = 0; x < nx; x++) {
-        long sh = (long)floor((double)dx[x] + 0.5);
+        long sh = to_shift(dx[x], A->arr.w);
         for (c = 0; c < C; c++) bt_chunk(A, B, k, row, c, sh, x0 + x, 1, o + (size_t)c * stride + x, 0);
     }
 }
@@ -869,7 +888,7 @@ static gcut_status run_global(gcut_spec *s, gcut__prog *p, ins *I)
             }
         }
     for (ch = 0; ch < nc; ch++)
-        BUF(p, (int)(I - p->ins))[ch] = (float)(acc[ch] / (double)s->n_sites);
+        BUF(p, (int)(I - p->ins))[ch] = f32(acc[ch] / (double)s->n_sites);
     return GCUT_OK;
 }
 
@@ -1008,7 +1027,7 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
         case I_BTMEAN: {
             size_t rowbase = (size_t)cx->z * s->H + cx->y;
             const ins *BI = &p->ins[I->a];
-            k_btmean(s, BI, o, 1, (float)GCUT_INF, (long)floor((double)BUF(p, BI->a)[0] + 0.5), nx, x0, rowbase);
+            k_btmean(s, BI, o, 1, (float)GCUT_INF, to_shift(BUF(p, BI->a)[0], GW), nx, x0, rowbase);
             break;
         }
         case I_HIST: {
@@ -1061,7 +1080,7 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
                 /* min(mean(bt()), T): the BTMEAN's operands, stored at dst if given */
                 const ins *BM = &p->ins[I->a], *BI = &p->ins[BM->a];
                 size_t rowbase = (size_t)cx->z * s->H + cx->y;
-                long sh = (long)floor((double)BUF(p, BI->a)[0] + 0.5);
+                long sh = to_shift(BUF(p, BI->a)[0], GW);
                 float T = BUF(p, I->b)[0];
                 if (cx->dst != NULL && i == p->root)
                     k_btmean(s, BI, cx->dst, cx->dstride, T, sh, nx, x0, rowbase);
