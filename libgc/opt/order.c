@@ -14,6 +14,12 @@
 #define _POSIX_C_SOURCE 200112L
 #include <string.h>
 #include "opt_internal.h"
+#ifdef GCUT_OPT_TIMING
+#include <stdio.h>
+#define TPRINT(what) fprintf(stderr, "ordered: %s %.3f\n", what, gcut__opt_now() - t0)
+#else
+#define TPRINT(what) ((void)0)
+#endif
 
 #if defined(GCUT_HAVE_SUITESPARSE) && !defined(GCUT_INDEX64)
 #include <suitesparse/amd.h>
@@ -42,72 +48,41 @@ int gcut__order_auto_wants(const gcut_graph *g)
 
 /* ---- BFS (Cuthill-McKee-like) -------------------------------------------------------- */
 
-/* BFS from start over unvisited nodes (mark == stamp means visited in this sweep);
- * appends to q from *qn.  Returns the last node reached. */
-static gcut_index bfs_sweep(const gcut_graph *g, gcut_index start, int *mark, int stamp,
-                            gcut_index *q, gcut_index *qn)
-{
-    gcut_index head = *qn, tail = *qn, a, a_end, j, last = start;
-    q[tail++] = start;
-    mark[start] = stamp;
-    while (head < tail) {
-        gcut_index i = q[head++];
-        last = i;
-        GCUT__FOR_ARCS(g, i, a, a_end) {
-            j = g->arcs[a].head;
-            if (mark[j] != stamp && mark[j] != -1) {
-                mark[j] = stamp;
-                q[tail++] = j;
-            }
-        }
-    }
-    *qn = tail;
-    return last;
-}
-
+/* One breadth-first sweep per connected component, started at the component's first
+ * node in id order.  (A pseudo-peripheral start -- one more sweep -- gave the same
+ * solve times on the benchmark graphs and doubled the cost, which is all memory
+ * latency on a shuffled graph.)  Byte marks keep the visited set cache-resident. */
 static gcut_status order_bfs(gcut_graph *g, gcut_index *perm)
 {
-    gcut_index n = g->n_nodes, i, qn = 0, k, c0;
+    gcut_index n = g->n_nodes, i, k, tail = 0, head = 0, a, a_end, j;
     gcut_index *q = NULL;
-    int *mark = NULL;
+    unsigned char *mark = NULL;
     gcut_status st;
     st = gcut__opt_alloc(g, (void **)&q, (size_t)n, sizeof(gcut_index), "order");
     if (st != GCUT_OK) return st;
-    st = gcut__opt_alloc(g, (void **)&mark, (size_t)n, sizeof(int), "order");
+    st = gcut__opt_alloc(g, (void **)&mark, (size_t)n, 1, "order");
     if (st != GCUT_OK) {
         gcut__opt_free(g, q, (size_t)n, sizeof(gcut_index));
         return st;
     }
-    for (i = 0; i < n; i++) mark[i] = 0;
+    memset(mark, 0, (size_t)n);
     for (i = 0; i < n; i++) {
-        gcut_index far, tmp;
-        if (mark[i] != 0) continue;
-        /* sweep 1 finds a far node of this component; its nodes get stamp 1 */
-        c0 = qn;
-        tmp = qn;
-        far = bfs_sweep(g, i, mark, 1, q, &tmp);
-        /* reset this component's marks to 0, then the real sweep with stamp -1 */
-        for (k = c0; k < tmp; k++) mark[q[k]] = 0;
-        qn = c0;
-        {
-            gcut_index head = qn, tail = qn, a, a_end, j;
-            q[tail++] = far;
-            mark[far] = -1;
-            while (head < tail) {
-                gcut_index u = q[head++];
-                GCUT__FOR_ARCS(g, u, a, a_end) {
-                    j = g->arcs[a].head;
-                    if (mark[j] == 0) {
-                        mark[j] = -1;
-                        q[tail++] = j;
-                    }
+        if (mark[i]) continue;
+        mark[i] = 1;
+        q[tail++] = i;
+        while (head < tail) {
+            gcut_index u = q[head++];
+            GCUT__FOR_ARCS(g, u, a, a_end) {
+                j = g->arcs[a].head;
+                if (!mark[j]) {
+                    mark[j] = 1;
+                    q[tail++] = j;
                 }
             }
-            qn = tail;
         }
     }
     for (k = 0; k < n; k++) perm[q[k]] = k;
-    gcut__opt_free(g, mark, (size_t)n, sizeof(int));
+    gcut__opt_free(g, mark, (size_t)n, 1);
     gcut__opt_free(g, q, (size_t)n, sizeof(gcut_index));
     return GCUT_OK;
 }
@@ -251,6 +226,73 @@ gcut_status gcut_graph_compute_order(gcut_graph *g, int order, gcut_index *perm,
     return gcut__order_compute(g, order, perm, &used);
 }
 
+#ifndef GCUT_ARCS_CSR
+/* BFS order fused with the copy (default arc layout): while node u (new id pu) is
+ * scanned, every neighbour already has its new id, so each edge is emitted from its
+ * end with the smaller new id -- edges come out sorted by that id, and each arc is
+ * read once, while it is in cache.  perm doubles as the visited mark, inv as the
+ * BFS queue.  Same permutation as order_bfs. */
+static void ordered_bfs_fill(gcut_graph *g, gcut__shadow *sh, gcut_index *perm, gcut_index *inv,
+                             gcut_index *amap)
+{
+    gcut_index n = g->n_nodes, i, k, tail = 0, head = 0, a, a_end, j, e = 0, x;
+    gcut__arc *oa = g->arcs, *na = sh->g.arcs;
+    gcut__node *nn = sh->g.nodes;
+    for (i = 0; i < n; i++) perm[i] = -1;
+    for (i = 0; i < n; i++) {
+        if (perm[i] >= 0) continue;
+        perm[i] = tail;
+        inv[tail++] = i;
+        while (head < tail) {
+            gcut_index u = inv[head], pu = head;
+#if defined(__GNUC__)
+            /* the queue is known ahead: fetch node records, then first arcs, early */
+            if (head + 16 < tail) __builtin_prefetch(&g->nodes[inv[head + 16]]);
+            if (head + 8 < tail) {
+                gcut_index f8 = g->nodes[inv[head + 8]].first;
+                if (f8 >= 0) __builtin_prefetch(&oa[f8]);
+            }
+#endif
+            head++;
+            GCUT__FOR_ARCS(g, u, a, a_end) {
+                j = oa[a].head;
+                if (perm[j] < 0) {
+                    perm[j] = tail;
+                    inv[tail++] = j;
+                }
+                if (perm[j] > pu) {
+                    gcut_index sa = GCUT__SISTER(oa, a);
+                    na[2 * e].head = perm[j];
+                    na[2 * e].r_cap = oa[a].r_cap;
+                    na[2 * e + 1].head = pu;
+                    na[2 * e + 1].r_cap = oa[sa].r_cap;
+                    amap[2 * e] = a;
+                    amap[2 * e + 1] = sa;
+                    e++;
+                }
+            }
+        }
+    }
+    for (k = 0; k < n; k++) {
+        gcut__node *q = &nn[k];
+        q->tr_cap = g->nodes[inv[k]].tr_cap;
+        q->first = GCUT__NONE;
+        q->parent = GCUT__NONE;
+        q->next = GCUT__NONE;
+        q->dist = 0;
+        q->ts = 0;
+        q->is_sink = 0;
+        q->changed = 0;
+    }
+    nn[n].first = GCUT__NONE;
+    for (x = 2 * e - 1; x >= 0; x--) {
+        gcut_index t = na[x ^ 1].head;
+        na[x].aux = nn[t].first;
+        nn[t].first = x;
+    }
+}
+#endif
+
 /* ---- ordered solve ------------------------------------------------------------------------ */
 
 gcut_status gcut_graph_maxflow_ordered(gcut_graph *g, int order, double *flow,
@@ -279,7 +321,19 @@ gcut_status gcut_graph_maxflow_ordered(gcut_graph *g, int order, double *flow,
     memset(&sh, 0, sizeof sh);
     st = gcut__opt_alloc(g, (void **)&perm, (size_t)n, sizeof(gcut_index), "order");
     if (st != GCUT_OK) return st;
+#ifndef GCUT_ARCS_CSR
+    if (order == GCUT_ORDER_BFS || (order == GCUT_ORDER_AUTO && gcut__order_auto_wants(g))) {
+        if ((st = gcut__opt_alloc(g, (void **)&inv, (size_t)n, sizeof(gcut_index), "order")) != GCUT_OK ||
+            (st = gcut__opt_alloc(g, (void **)&amap, (size_t)m, sizeof(gcut_index), "order")) != GCUT_OK ||
+            (st = gcut__shadow_alloc(g, &sh, n, m)) != GCUT_OK)
+            goto done;
+        ordered_bfs_fill(g, &sh, perm, inv, amap);
+        TPRINT("bfs + copy");
+        goto solve;
+    }
+#endif
     st = gcut__order_compute(g, order, perm, &used);
+    TPRINT("permutation");
     if (st != GCUT_OK || used == GCUT_ORDER_NONE) {
         gcut__opt_free(g, perm, (size_t)n, sizeof(gcut_index));
         if (st != GCUT_OK) return st;
@@ -311,7 +365,12 @@ gcut_status gcut_graph_maxflow_ordered(gcut_graph *g, int order, double *flow,
         /* store the arc leaving the smaller end first */
         elist[cnt[u < v ? u : v]++] = (v <= u) ? a : sa;
     }
+    TPRINT("edge sort");
     gcut__shadow_fill(g, &sh, perm, inv, 0, elist, ne, amap);
+    TPRINT("copy");
+#ifndef GCUT_ARCS_CSR
+solve:
+#endif
     t_solve0 = gcut__opt_now();
     st = gcut__maxflow_bk(&sh.g, 0, &f);
     t_solve = gcut__opt_now() - t_solve0;
@@ -319,7 +378,9 @@ gcut_status gcut_graph_maxflow_ordered(gcut_graph *g, int order, double *flow,
         memcpy(g->errmsg, sh.g.errmsg, GCUT_ERRMSG_SIZE);
         goto done;
     }
+    TPRINT("solve");
     gcut__shadow_writeback(g, &sh, inv, 0, amap, 1);
+    TPRINT("write back");
     g->q1_first = g->q1_last = g->q2_first = g->q2_last = GCUT__NONE;
     g->n_changed = 0;
     g->time = sh.g.time;
