@@ -6,6 +6,7 @@
  * on the files given on the command line (a corpus).
  *
  *   stream_decode_fuzz [ITERATIONS] [FILE ...]
+ *   stream_decode_fuzz --seeds DIR      write the seed messages into DIR (a corpus)
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -85,6 +86,19 @@ int main(int argc, char **argv)
     sl[1] = make_frame(seeds[1], sizeof seeds[1], 3, 16);
     sl[2] = make_frame(seeds[2], sizeof seeds[2], 0, 0);
     sl[3] = make_param(seeds[3], sizeof seeds[3]);
+    if (argc == 3 && strcmp(argv[1], "--seeds") == 0) {
+        for (k = 0; k < 4; k++) {
+            char path[4096];
+            FILE *fp;
+            snprintf(path, sizeof path, "%s/seed%d", argv[2], k);
+            if (!(fp = fopen(path, "wb")) || fwrite(seeds[k], 1, sl[k], fp) != sl[k]) {
+                perror(path);
+                return 1;
+            }
+            fclose(fp);
+        }
+        return 0;
+    }
     for (k = 0; k < 3; k++)
         if (!sl[k] || gs_decode_frame(seeds[k], sl[k], (int64_t)__gcut_msgs_frame_t_get_hash(), &f,
                                       err, sizeof err) != GS_OK) {
