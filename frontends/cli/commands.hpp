@@ -17,12 +17,14 @@ int cmd_convert(const Args &a);
 int cmd_info(const Args &a);
 int cmd_cameras(const Args &a);
 int cmd_compare(const Args &a);
+int cmd_roy(const Args &a);
 
 extern const char *const MAXFLOW_USAGE;
 extern const char *const RUN_USAGE;
 extern const char *const CONVERT_USAGE;
 extern const char *const CAMERAS_USAGE;
 extern const char *const COMPARE_USAGE;
+extern const char *const ROY_USAGE;
 
 } // namespace gcli
 

@@ -32,6 +32,8 @@ const char *const USAGE =
     "  describe SPEC                          list a spec's inputs, parameters, outputs\n"
     "  convert IN OUT [--scale S] [--colormap] copy an image/volume between formats\n"
     "  info FILE                              size, channels and value range of a file\n"
+    "  roy CAMERAS -o OUT.pfm [--depths N --near Z --far Z | --box ...]\n"
+    "                                         Roy-Cox n-view stereo, any camera geometry\n"
     "  compare EST TRUTH [--mask M] [--est-scale S] [--truth-scale T]\n"
     "                                         % of pixels off by more than 1 (Middlebury)\n"
     "  cameras FILE [--project X Y Z]        parse a camera set, print its geometry\n"
@@ -52,6 +54,7 @@ const Cmd COMMANDS[] = {
     {"describe", gcli::cmd_describe, &gcli::RUN_USAGE},
     {"convert", gcli::cmd_convert, &gcli::CONVERT_USAGE},
     {"info", gcli::cmd_info, &gcli::CONVERT_USAGE},
+    {"roy", gcli::cmd_roy, &gcli::ROY_USAGE},
     {"compare", gcli::cmd_compare, &gcli::COMPARE_USAGE},
     {"cameras", gcli::cmd_cameras, &gcli::CAMERAS_USAGE},
 };
