@@ -95,7 +95,7 @@ gcut_status gcut__kz2_build(gcut_scene *s, int alpha, const int *disp)
     gcut_energy *en = s->en;
     gcut_index nv = 0;
     long p, q;
-    int x, y, W = s->W, H = s->H, k;
+    int x, y, W = s->W, H = s->H, k, da;
     double t2[4];
     gcut_status rc;
     if ((rc = scratch(s)) != GCUT_OK) return rc;
@@ -106,16 +106,32 @@ gcut_status gcut__kz2_build(gcut_scene *s, int alpha, const int *disp)
         if (COST(s, alpha, p) >= 0) s->vA[p] = nv++;
     }
     TRY(gcut_energy_add_vars(en, nv, NULL));
-    /* data: D - K while active */
-    for (p = 0; p < s->N; p++) {
-        if (s->v0[p] >= 0) TRY(gcut_energy_add_term1(en, s->v0[p], COST(s, disp[p], p) - s->K, 0.0));
-        if (s->vA[p] >= 0) TRY(gcut_energy_add_term1(en, s->vA[p], 0.0, COST(s, alpha, p) - s->K));
-    }
-    /* smoothness */
+    /* view-1 matches of the current configuration */
+    for (q = 0; q < s->N; q++) s->rmatch[q] = -1;
+    for (p = 0; p < s->N; p++)
+        if (disp[p] >= 0) s->rmatch[p + s->delta01[disp[p]]] = (int)p;
+    /* one raster pass, so that the terms of a variable are added close together */
     t2[0] = t2[3] = 0.0;
+    da = s->delta01[alpha];
     for (y = 0; y < H; y++)
         for (x = 0; x < W; x++) {
+            long p0, pa;
+            int xa;
             p = (long)y * W + x;
+            /* data: D - K while active */
+            if (s->v0[p] >= 0) TRY(gcut_energy_add_term1(en, s->v0[p], COST(s, disp[p], p) - s->K, 0.0));
+            if (s->vA[p] >= 0) TRY(gcut_energy_add_term1(en, s->vA[p], 0.0, COST(s, alpha, p) - s->K));
+            /* uniqueness in view 0: the old assignment of p and <p, alpha> */
+            if (s->v0[p] >= 0 && s->vA[p] >= 0) TRY(gcut_energy_add_hard2(en, s->v0[p], s->vA[p], 0, 1));
+            /* uniqueness in view 1 at pixel q = p: its old match and <q - da, alpha> */
+            q = p;
+            p0 = s->rmatch[q];
+            xa = x - da;
+            if (p0 >= 0 && s->v0[p0] >= 0 && xa >= 0 && xa < W) {
+                pa = q - da;
+                if (pa != p0 && s->vA[pa] >= 0) TRY(gcut_energy_add_hard2(en, s->v0[p0], s->vA[pa], 0, 1));
+            }
+            /* smoothness with the right and lower neighbours */
             for (k = 0; k < 2; k++) {
                 long p2;
                 int d1, d2, m, dd[2];
@@ -146,23 +162,6 @@ gcut_status gcut__kz2_build(gcut_scene *s, int alpha, const int *disp)
                 }
             }
         }
-    /* uniqueness in view 0 */
-    for (p = 0; p < s->N; p++)
-        if (s->v0[p] >= 0 && s->vA[p] >= 0) TRY(gcut_energy_add_hard2(en, s->v0[p], s->vA[p], 0, 1));
-    /* uniqueness in view 1 */
-    for (q = 0; q < s->N; q++) s->rmatch[q] = -1;
-    for (p = 0; p < s->N; p++)
-        if (disp[p] >= 0) s->rmatch[p + s->delta01[disp[p]]] = (int)p;
-    {
-        int da = s->delta01[alpha];
-        for (q = 0; q < s->N; q++) {
-            long p0 = s->rmatch[q], pa;
-            int xa = (int)(q % W) - da;
-            if (p0 < 0 || s->v0[p0] < 0 || xa < 0 || xa >= W) continue;
-            pa = q - da;
-            if (pa != p0 && s->vA[pa] >= 0) TRY(gcut_energy_add_hard2(en, s->v0[p0], s->vA[pa], 0, 1));
-        }
-    }
     return GCUT_OK;
 }
 
