@@ -356,3 +356,30 @@ def test_flush_then_maxflow_same_flow():
             ref = f
         rng = np.random.default_rng(8)
     assert f == ref
+
+
+def test_threads_with_separate_graphs():
+    """Separate handles from separate threads (ctypes releases the GIL during
+    the C calls): each result equals the serial one."""
+    import threading
+    rng = np.random.default_rng(21)
+    probs = [(rng.integers(0, 5, (40, 40)).astype(float), rng.integers(0, 30, (40, 40)),
+              rng.integers(0, 30, (40, 40))) for _ in range(4)]
+
+    def solve(p):
+        g = gcut.Graph()
+        ids = g.add_grid_nodes(p[0].shape)
+        g.add_grid_edges(ids, p[0], symmetric=True)
+        g.add_grid_tedges(ids, p[1], p[2])
+        return g.maxflow()
+    serial = [solve(p) for p in probs]
+    out = [None] * len(probs)
+
+    def work(k):
+        out[k] = solve(probs[k])
+    ts = [threading.Thread(target=work, args=(k,)) for k in range(len(probs))]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert out == serial
