@@ -8,6 +8,7 @@
  *   dsl_tool run SPEC NAME=RAW:WxHxDxC ... [--set P=V] [-o OUT.raw] [--costs-only]
  *                                  RAW = float32 samples; prints energy and timings
  */
+#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
