@@ -234,6 +234,8 @@ static int labels_known(gcut_spec *s)
            (s->lab_step == NULL || gcut__sx_is_const(s, s->lab_step));
 }
 
+/* The smooth term can be tabulated at load time unless it uses a parameter whose
+ * default is computed from the inputs. */
 static int smooth_known(gcut_spec *s)
 {
     gcut_status st;
@@ -242,7 +244,7 @@ static int smooth_known(gcut_spec *s)
     if (s->smooth == NULL) return 1;
     p = gcut__prog_compile(s, s->smooth, CTX_SMOOTH, 1, &st);
     if (p == NULL) return 0;
-    r = !gcut__sx_is_const(s, s->smooth) ? 1 : 1;
+    r = !gcut__prog_uses_unknown(p);
     gcut__prog_free(s, p);
     return r;
 }
@@ -290,9 +292,6 @@ static gcut_status load_check(gcut_spec *s)
     int i, grid_inputs = 0, is3d = 0;
     s->par_limit = s->n_par;
     if (s->model == 0) { s->model = MODEL_LABELING; s->model_line = 0; }
-    if (s->model == MODEL_KZ || s->model == MODEL_MULTICAM || s->model == MODEL_ROY) {
-        /* multi-view models: declarations are checked; running is not available yet */
-    }
     for (i = 0; i < s->n_in; i++) {
         if (s->in[i].kind != GCUT_SPEC_IN_CAMERAS) grid_inputs++;
         if (s->in[i].kind == GCUT_SPEC_IN_VOLUME) is3d = 1;
@@ -306,7 +305,6 @@ static gcut_status load_check(gcut_spec *s)
     if (s->optimizer == 0) s->optimizer = s->model == MODEL_BINARY ? GCUT_OPT_EXACT : GCUT_OPT_EXPANSION;
     st = resolve_params(s, 0);
     if (st != GCUT_OK) return st;
-    for (i = 0; i < s->n_let; i++) (void)0;
     if (s->data && (st = gcut__check_term(s, s->data, CTX_DATA)) != GCUT_OK) return st;
     if (s->smooth && (st = gcut__check_term(s, s->smooth, CTX_SMOOTH)) != GCUT_OK) return st;
     if (s->weight && (st = gcut__check_term(s, s->weight, CTX_WEIGHT)) != GCUT_OK) return st;

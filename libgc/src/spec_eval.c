@@ -602,6 +602,8 @@ gcut__prog *gcut__prog_compile(gcut_spec *s, const gcut__sx *e, int ctx, int che
     return p;
 }
 
+int gcut__prog_uses_unknown(const gcut__prog *p) { return p->uses_unknown; }
+
 void gcut__prog_free(gcut_spec *s, gcut__prog *p)
 {
     int i;

@@ -149,6 +149,8 @@ typedef struct gcut__prog gcut__prog;
 gcut__prog *gcut__prog_compile(gcut_spec *s, const gcut__sx *e, int ctx, int check_only,
                                gcut_status *st);
 void gcut__prog_free(gcut_spec *s, gcut__prog *p);
+/* 1 if the program used a parameter whose value is not known yet (check mode). */
+int gcut__prog_uses_unknown(const gcut__prog *p);
 /* A scalar expression (CTX_CONST / CTX_PARAM) -> value. */
 gcut_status gcut__eval_scalar(gcut_spec *s, const gcut__sx *e, int ctx, double *v);
 /* Evaluate a constant-context expression quickly when it has no input dependence;

@@ -543,7 +543,7 @@ static int st_input(parser *P)
 {
     gcut_spec *s = P->s;
     sp_input *in;
-    int line, col, kl, kc;
+    int line, col;
     char *nm = take_name(P, "input name", &line, &col);
     if (nm == NULL) return -1;
     if (check_new_name(P, nm, line, col)) return -1;
@@ -553,7 +553,6 @@ static int st_input(parser *P)
     in = &s->in[s->n_in];
     memset(in, 0, sizeof *in);
     in->name = nm; in->line = line; in->col = col;
-    kl = P->t.line; kc = P->t.col;
     if (is_kw(P, "gray")) in->kind = GCUT_SPEC_IN_GRAY;
     else if (is_kw(P, "rgb")) in->kind = GCUT_SPEC_IN_RGB;
     else if (is_kw(P, "volume")) in->kind = GCUT_SPEC_IN_VOLUME;
@@ -569,7 +568,6 @@ static int st_input(parser *P)
         in->bits = (int)P->t.num;
         next(P);
     }
-    (void)kl; (void)kc;
     in->doc = opt_doc(P);
     if (in->doc == NULL) return -1;
     s->n_in++;
@@ -658,7 +656,6 @@ static int st_param(parser *P)
         while (en > st && (P->src[en - 1] == ' ' || P->src[en - 1] == '\t')) en--;
         pa->deftext = arena_str(s, P->src + st, en > st ? en - st : 0);
         if (is_kw(P, "in")) {
-            double v;
             next(P);
             if (expect_op(P, '[', "'['")) return -1;
             {
@@ -676,7 +673,6 @@ static int st_param(parser *P)
                     return perr(P, lo->line, lo->col, GCUT_EPARSE, "empty range%s", "");
                 pa->has_range = 1;
             }
-            v = 0; (void)v;
         }
         if (pa->type == GCUT_SPEC_P_BOOL) { pa->has_range = 1; pa->lo = 0; pa->hi = 1; }
     }
