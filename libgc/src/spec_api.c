@@ -167,6 +167,7 @@ static gcut_status make_labels(gcut_spec *s)
         return gcut__fail(s->errmsg, GCUT_ENOMEM, "out of memory (labels)");
     }
     s->L = L;
+    s->vkind = 0; /* not tabulated yet */
     for (i = 0; i < L; i++) s->labval[i] = lo + step * i;
     return GCUT_OK;
 }
@@ -637,7 +638,8 @@ GCUT_API gcut_status gcut_spec_describe(const gcut_spec *s, char *buf, size_t si
     if (s->labval) sb_put(&sb, ", %d labels (%g .. %g)", s->L, s->labval[0], s->labval[s->L - 1]);
     else sb_put(&sb, ", labels depend on the inputs");
     sb_put(&sb, ", neighbours %d", s->nbh);
-    if (s->labval) {
+    if (s->labval && s->vkind == 0) sb_put(&sb, ", smooth depends on the inputs");
+    if (s->labval && s->vkind != 0) {
         sb_put(&sb, ", smooth %s", vkind_name(s->vkind));
         if (s->vkind != GCUT_V_TABLE && s->vkind != GCUT_V_CONVEX) {
             sb_put(&sb, " x %g", s->vp0);
