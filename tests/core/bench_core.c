@@ -4,6 +4,7 @@
  * tests/core/bench_vs_pymaxflow.py).  Reads a graph in a simple binary format
  * written by that script and prints "flow=<v> seconds=<maxflow only>".
  *
+ * FILE may also be a DIMACS max-flow file (*.max), read with gcut_dimacs_read_file.
  * Format (little-endian): int32 kind, then
  *   kind 1 (grid):  int32 H, W, ndir; int32 dy[ndir], dx[ndir];
  *                   double src[H*W], snk[H*W], w[ndir][H*W]  (edge p -> p+(dy,dx), symmetric)
@@ -12,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
+#include <string.h>
 #include "gcut.h"
 #include "graph_internal.h"
 
@@ -36,6 +38,17 @@ int main(int argc, char **argv)
     double flow = 0, best = 1e30, t0, t1;
     if (argc < 2) { fprintf(stderr, "usage: bench_core FILE [reps]\n"); return 2; }
     for (rep = 0; rep < reps; rep++) {
+        size_t L = strlen(argv[1]);
+        if (L > 4 && strcmp(argv[1] + L - 4, ".max") == 0) {
+            char err[512];
+            gcut_graph_free(g);
+            g = NULL;
+            if (gcut_dimacs_read_file(&g, argv[1], NULL, err, sizeof err) != GCUT_OK) {
+                fprintf(stderr, "%s\n", err);
+                return 1;
+            }
+            goto solve;
+        }
         f = fopen(argv[1], "rb");
         if (!f) { perror(argv[1]); return 2; }
         rd(&kind, 4, 1, f);
@@ -92,6 +105,7 @@ int main(int argc, char **argv)
             free(src); free(snk); free(cap); free(rev); free(i32); free(j32); free(ii); free(jj); free(tid);
         }
         fclose(f);
+    solve:
         if (getenv("SPLIT")) { double a = now(); gcut__graph_finalize(g); fprintf(stderr, "finalize %.4f\n", now() - a); }
         t0 = now();
         if (gcut_graph_maxflow(g, 0, &flow) != GCUT_OK) { fprintf(stderr, "%s\n", gcut_graph_errmsg(g)); return 1; }

@@ -3,6 +3,9 @@
 
 Not a unit test (timings): run by hand, e.g.
     make build/tests/bench_core && python3 tests/core/bench_vs_pymaxflow.py [--size 1024] [--reps 3]
+    python3 tests/core/bench_vs_pymaxflow.py --only-dimacs --dimacs build/bench/seg2d_n4_1024.max ...
+(the second form times graphs made by scripts/gen_graphs.py; PyMaxflow reads their .npz twin).
+The full peer comparison (Boost, OR-tools, pseudoflow, the CLI) is scripts/bench_maxflow.py.
 Generates seeded segmentation-like 2-D grids (N4, N8) and layered (Ishikawa-like)
 graphs, times max-flow only for both (process CPU time, best of --reps), checks
 equal flows, prints a Markdown table.
@@ -105,6 +108,17 @@ def pymaxflow_edges(n, src, snk, I, J, C, R):
     t0 = time.process_time(); f = g.maxflow(); t1 = time.process_time()
     return f, t1 - t0
 
+def pymaxflow_npz(path):
+    """A graph written by scripts/gen_graphs.py (GRAPH.npz next to GRAPH.max)."""
+    z = np.load(path)
+    n = int(z["n"])
+    g = maxflow.Graph[float](n, int(z["eu"].size))
+    ids = g.add_nodes(n)
+    g.add_edges(z["eu"].astype(np.int64), z["ev"].astype(np.int64), z["ec"].astype(float), z["er"].astype(float))
+    g.add_grid_tedges(np.asarray(ids), z["ts"].astype(float), z["tt"].astype(float))
+    t0 = time.process_time(); f = g.maxflow(); t1 = time.process_time()
+    return f, t1 - t0
+
 def run_ours(exe, path, reps):
     out = subprocess.run([exe, path, str(reps)], capture_output=True, text=True, check=True).stdout
     kv = dict(x.split("=") for x in out.split())
@@ -117,10 +131,21 @@ def main():
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--layered", default="192x144x16,128x128x48")
     ap.add_argument("--exe", default="build/tests/bench_core")
+    ap.add_argument("--dimacs", nargs="*", default=[],
+                    help="also time these GRAPH.max files of scripts/gen_graphs.py (PyMaxflow reads GRAPH.npz)")
+    ap.add_argument("--only-dimacs", action="store_true")
     a = ap.parse_args()
     rows = []
+    for path in a.dimacs:
+        fo, to = run_ours(a.exe, path, a.reps)
+        tp = 1e30
+        for _ in range(a.reps):
+            fp, t = pymaxflow_npz(path[:-4] + ".npz"); tp = min(tp, t)
+        rows.append((os.path.basename(path)[:-4], fo, fp, to, tp))
+    if a.only_dimacs:
+        a.size = 0
     with tempfile.TemporaryDirectory() as td:
-        for conn in (4, 8):
+        for conn in ((4, 8) if a.size else ()):
             H = W = a.size
             src, snk, dirs, ws = grid_problem(H, W, conn, seed=conn)
             p = os.path.join(td, "g.bin") if not os.environ.get("KEEP") else "build/grid%d.bin" % conn
@@ -130,7 +155,7 @@ def main():
             for _ in range(a.reps):
                 fp, t = pymaxflow_grid(H, W, src, snk, dirs, ws); tp = min(tp, t)
             rows.append(("grid N%d %dx%d" % (conn, H, W), fo, fp, to, tp))
-        for spec in a.layered.split(","):
+        for spec in (a.layered.split(",") if a.size else ()):
             W, H, L = map(int, spec.split("x"))
             n, src, snk, I, J, C, R = layered_problem(H, W, L, seed=L)
             p = os.path.join(td, "l.bin") if not os.environ.get("KEEP") else "build/layered_%s.bin" % spec
@@ -145,7 +170,9 @@ def main():
     for name, fo, fp, to, tp in rows:
         ok = abs(fo - fp) <= 1e-6 * max(1.0, abs(fp))
         print("| %s | %.6f%s | %.6f | %.4f | %.4f | %.2fx |" % (name, fo, "" if ok else " (MISMATCH)", fp, to, tp, tp / to))
-    print("\ncommand: python3 tests/core/bench_vs_pymaxflow.py --size %d --reps %d --layered %s" % (a.size, a.reps, a.layered))
+    print("\ncommand: python3 " + " ".join(sys.argv))
+    print("times: process CPU seconds of max-flow only (gcut: gcut_graph_maxflow incl. any layout"
+          " work; PyMaxflow: g.maxflow()), best of %d" % a.reps)
 
 if __name__ == "__main__":
     main()
