@@ -199,6 +199,9 @@ int cmd_roy(const Args &a) {
     if (use.empty()) throw UsageError("no view besides the reference");
     use.insert(use.begin(), ref);
 
+    if (!cs.rectified && !have_box && !(znear > 0 && zfar > znear))
+        throw UsageError("give 0 < --near < --far (depths in front of the reference camera) or --box");
+
     double t_read0 = now_seconds();
     std::vector<ViewImage> vi(use.size());
     for (size_t k = 0; k < use.size(); ++k) {
