@@ -59,6 +59,10 @@ struct gcut__gridflow {
     double *u0, *u1;       /* n: old unary costs (recycling) */
     int L, recycle;        /* recycle: one residual graph per label (gstate) */
     gstate *lab;
+    double *Dt;            /* L*n data costs, label-major (Dt[l*n + s]); NULL if no room */
+    double *Dcur;          /* n: D(s, fc[s]) */
+    int *fc;               /* n: labels Dcur was taken for */
+    int dt_ok;             /* Dt/Dcur match m->D and fc */
 };
 
 static size_t P_of(const gcut__gridflow *g, gcut_index x, gcut_index y, gcut_index z)
@@ -80,6 +84,9 @@ void gcut__gridflow_free(gcut_mrf *m)
     gcut__free(&m->mem, g->orq, g->np * sizeof(gcut_index));
     gcut__free(&m->mem, g->u0, (size_t)m->n * sizeof(double));
     gcut__free(&m->mem, g->u1, (size_t)m->n * sizeof(double));
+    gcut__free(&m->mem, g->Dt, (size_t)m->n * (size_t)m->L * sizeof(double));
+    gcut__free(&m->mem, g->Dcur, (size_t)m->n * sizeof(double));
+    gcut__free(&m->mem, g->fc, (size_t)m->n * sizeof(int));
     if (g->lab != NULL) {
         for (l = 0; l < g->L; l++) {
             gcut__free(&m->mem, g->lab[l].rc, nrc * sizeof(double));
@@ -97,7 +104,10 @@ void gcut__gridflow_free(gcut_mrf *m)
 void gcut__gridflow_invalidate(gcut_mrf *m)
 {
     int l;
-    if (m->gf == NULL || m->gf->lab == NULL)
+    if (m->gf == NULL)
+        return;
+    m->gf->dt_ok = 0;
+    if (m->gf->lab == NULL)
         return;
     for (l = 0; l < m->gf->L; l++)
         m->gf->lab[l].valid = 0;
@@ -156,6 +166,18 @@ static gcut_status gf_create(gcut_mrf *m)
     }
     /* padding nodes stay isolated forever */
     memset(g->nd, 0, g->np * sizeof(gnode));
+    /* optional label-major data costs (contiguous reads per move); without them
+     * the site-major costs are read directly */
+    g->Dt = (double *)gcut__alloc(&m->mem, (size_t)m->n * (size_t)m->L * sizeof(double));
+    g->Dcur = (double *)gcut__alloc(&m->mem, (size_t)m->n * sizeof(double));
+    g->fc = (int *)gcut__alloc(&m->mem, (size_t)m->n * sizeof(int));
+    if (g->Dt == NULL || g->Dcur == NULL || g->fc == NULL) {
+        gcut__free(&m->mem, g->Dt, (size_t)m->n * (size_t)m->L * sizeof(double));
+        gcut__free(&m->mem, g->Dcur, (size_t)m->n * sizeof(double));
+        gcut__free(&m->mem, g->fc, (size_t)m->n * sizeof(int));
+        g->Dt = g->Dcur = NULL;
+        g->fc = NULL;
+    }
     return GCUT_OK;
 }
 
@@ -636,21 +658,57 @@ gcut_status gcut__mrf_grid_expand(gcut_mrf *m, int alpha, double *t0, double *t1
     u0 = g->u0;
     u1 = g->u1;
     fo = fresh ? NULL : g->lab[alpha].f;
-    for (s = 0; s < n; s++) {
-        const double *Ds = m->D + s * L;
-        if (f[s] == alpha) {
-            cst += Ds[alpha];
-            t0[s] = t1[s] = 0;
-        } else {
-            t0[s] = Ds[f[s]];
-            t1[s] = Ds[alpha];
+    if (g->Dt != NULL) {
+        const double *Da = g->Dt + (size_t)alpha * n;
+        if (!g->dt_ok) {
+            size_t l;
+            for (s = 0; s < n; s++)
+                for (l = 0; l < L; l++)
+                    g->Dt[l * n + s] = m->D[s * L + l];
+            for (s = 0; s < n; s++) {
+                g->fc[s] = f[s];
+                g->Dcur[s] = m->D[s * L + (size_t)f[s]];
+            }
+            g->dt_ok = 1;
         }
-        if (fo != NULL) {
-            if (fo[s] == alpha) {
-                u0[s] = u1[s] = 0;
+        for (s = 0; s < n; s++) {
+            if (g->fc[s] != f[s]) {
+                g->fc[s] = f[s];
+                g->Dcur[s] = g->Dt[(size_t)f[s] * n + s];
+            }
+            if (f[s] == alpha) {
+                cst += Da[s];
+                t0[s] = t1[s] = 0;
             } else {
-                u0[s] = Ds[fo[s]];
-                u1[s] = Ds[alpha];
+                t0[s] = g->Dcur[s];
+                t1[s] = Da[s];
+            }
+            if (fo != NULL) {
+                if (fo[s] == alpha) {
+                    u0[s] = u1[s] = 0;
+                } else {
+                    u0[s] = fo[s] == f[s] ? g->Dcur[s] : g->Dt[(size_t)fo[s] * n + s];
+                    u1[s] = Da[s];
+                }
+            }
+        }
+    } else {
+        for (s = 0; s < n; s++) {
+            const double *Ds = m->D + s * L;
+            if (f[s] == alpha) {
+                cst += Ds[alpha];
+                t0[s] = t1[s] = 0;
+            } else {
+                t0[s] = Ds[f[s]];
+                t1[s] = Ds[alpha];
+            }
+            if (fo != NULL) {
+                if (fo[s] == alpha) {
+                    u0[s] = u1[s] = 0;
+                } else {
+                    u0[s] = Ds[fo[s]];
+                    u1[s] = Ds[alpha];
+                }
             }
         }
     }

@@ -6,7 +6,9 @@ truncated at 20; contrast-sensitive Potts on the 4-connected grid, weight 3*lamb
 where the max RGB difference of the two pixels is below 5, else lambda; run to
 convergence.  All costs are multiplied by 6 so that every term is an integer (BT
 values are multiples of 1/2, their RGB mean a multiple of 1/6): both solvers get
-the same int32 arrays and the energies are reported divided by 6.  Left pixels
+the same int32 arrays and the energies are reported divided by 6.  Times are CPU
+seconds (time.process_time) of each solver call including its graph set-up, so a
+loaded machine does not distort the ratio much.  Left pixels
 whose match x-d falls outside the right image get the truncation cost 20.
 
     python3 tests/mrf/bench_stereo.py [--lib build/lib/libgcut.so] [--data ../shared/data/stereo]
@@ -81,7 +83,7 @@ def gcut_run(lib, unary, wh, wv):
     H, W, L = unary.shape
     n = H * W
     m = C.c_void_p()
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     st = lib.gcut_mrf_create(C.byref(m), n, L, None)
     assert st == 0, st
     d = np.ascontiguousarray(unary.reshape(n * L), dtype=np.float64)
@@ -100,7 +102,7 @@ def gcut_run(lib, unary, wh, wv):
     assert st == 0, lib.gcut_mrf_errmsg(m)
     lab = np.empty(n, dtype=np.intc)
     lib.gcut_mrf_get_labels(m, lab.ctypes.data_as(C.POINTER(C.c_int)), C.c_size_t(n))
-    secs = time.perf_counter() - t0
+    secs = time.process_time() - t0
     stats = {}
     for name, k in (("cycles", 1), ("moves", 2), ("maxflow_s", 4), ("skipped", 6)):
         v = C.c_double()
@@ -127,6 +129,7 @@ def main():
     lib.gcut_mrf_free.argtypes = [C.c_void_p]
     if not a.no_gco:
         import gco
+    print("CPU seconds (time.process_time) of each solver call, same arrays, one process.")
     print("| image | lambda | gco E | gco s | gco bad% | gcut E | gcut s | gcut bad% | E ratio | speed-up | gcut cycles/moves |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for name in a.sets.split(","):
@@ -144,9 +147,9 @@ def main():
                 ge = gs = gb = float("nan")
             else:
                 pw = (1 - np.eye(L)).astype(np.int32)
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 glab = gco.cut_grid_graph(unary, pw, wv, wh, n_iter=-1, algorithm="expansion")
-                gs = time.perf_counter() - t0
+                gs = time.process_time() - t0
                 glab = np.asarray(glab).reshape(IL.shape[0], IL.shape[1])
                 ge, gb = energy(unary, wh, wv, glab), bad_pixels(glab, folder, scale)
             print("| %s | %d | %.0f | %.2f | %.2f | %.0f | %.3f | %.2f | %.5f | %.1fx | %d/%d |" % (
