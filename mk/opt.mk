@@ -43,6 +43,7 @@ test-opt-sanitize: $(BUILD)/tests/test_opt_san $(OPT_TEST_BIN)
 
 ALL_TARGETS += $(OPT_TEST_BIN)
 TEST_TARGETS += test-opt
+SANITIZE_TARGETS += test-opt-sanitize
 
 # timing driver for scripts/bench_maxflow.py (not a test)
 OPT_BENCH_BIN := $(BUILD)/tests/bench_opt
