@@ -7,8 +7,13 @@
  *
  *   dsl_speed_ref LEFT.ppm RIGHT.ppm LABELS SPEC [REPS]
  *
- * Prints one line: ref_seconds=... dsl_seconds=... ratio=... max_abs_diff=...
- * (median of REPS runs each; both allocate their outputs inside the timed part).
+ * Two references: `reference` is the straightforward per-pixel loop over
+ * interleaved RGB; `reference_tuned` uses the layout a careful C programmer would
+ * (row-planar samples and intervals, disparity loop outside a contiguous pixel
+ * loop, 64-pixel chunks).  All three results are compared value by value.
+ * Prints one line: ref_seconds= tuned_seconds= dsl_seconds= ratio= (DSL/plain)
+ * ratio_tuned= (DSL/tuned) max_abs_diff= tuned_max_abs_diff= (median of REPS runs;
+ * each allocates its outputs inside the timed part).
  * Built with the library's flags by scripts/bench_dsl.sh.
  */
 #include <stdio.h>
@@ -20,7 +25,7 @@
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); /* CPU time: robust to other load */
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
@@ -119,6 +124,87 @@ static void reference(const float *A, const float *B, int W, int H, int L, float
     *w_out = w;
 }
 
+/* ---- a tuned reference: row-planar samples and intervals, the disparity loop
+ * outside the pixel loop (contiguous, vectorisable), 64-pixel chunks so the
+ * chunk's cost block stays in cache, clamped borders handled apart. ---------- */
+static void planar(const float *I, const float *lo, const float *hi, int W, int H,
+                   float *pv, float *pl, float *ph)
+{
+    int x, y, c;
+    for (y = 0; y < H; y++)
+        for (c = 0; c < 3; c++)
+            for (x = 0; x < W; x++) {
+                size_t src = ((size_t)y * W + x) * 3 + c, dst = ((size_t)y * 3 + c) * W + x;
+                pv[dst] = I[src]; pl[dst] = lo[src]; ph[dst] = hi[src];
+            }
+}
+
+static float bt_one(float a, float al, float ah, float b, float bl, float bh)
+{
+    float d1 = a - bh, d2 = b - ah, t;
+    t = bl - a; d1 = t > d1 ? t : d1;
+    t = al - b; d2 = t > d2 ? t : d2;
+    d1 = d2 < d1 ? d2 : d1;
+    return d1 > 0 ? d1 : 0;
+}
+
+static void reference_tuned(const float *A, const float *B, int W, int H, int L, float trunc,
+                            float lambda, float contrast, float **costs_out, double **w_out)
+{
+    size_t n = (size_t)W * H * 3, np = (size_t)W * H;
+    float *lo = malloc(n * sizeof(float)), *hi = malloc(n * sizeof(float));
+    float *av = malloc(n * sizeof(float)), *al = malloc(n * sizeof(float)), *ah = malloc(n * sizeof(float));
+    float *bv = malloc(n * sizeof(float)), *bl = malloc(n * sizeof(float)), *bh = malloc(n * sizeof(float));
+    float *costs = malloc(np * (size_t)L * sizeof(float));
+    double *w = malloc(2 * np * sizeof(double));
+    float tmp[64];
+    int x, y, d, c, x0;
+    intervals(A, W, H, lo, hi); planar(A, lo, hi, W, H, av, al, ah);
+    intervals(B, W, H, lo, hi); planar(B, lo, hi, W, H, bv, bl, bh);
+    for (y = 0; y < H; y++) {
+        for (x0 = 0; x0 < W; x0 += 64) {
+            int nx = W - x0 < 64 ? W - x0 : 64;
+            for (d = 0; d < L; d++) {
+                float *out = costs + ((size_t)y * W + x0) * (size_t)L + d;
+                int i0 = d - x0 > 0 ? d - x0 : 0; /* pixels x0+i with x0+i-d < 0 are clamped */
+                if (i0 > nx) i0 = nx;
+                for (x = 0; x < nx; x++) tmp[x] = 0;
+                for (c = 0; c < 3; c++) {
+                    size_t r = ((size_t)y * 3 + c) * W + x0;
+                    const float *pa = av + r, *pal = al + r, *pah = ah + r;
+                    const float *pb = bv + r - d, *pbl = bl + r - d, *pbh = bh + r - d;
+                    size_t r0 = ((size_t)y * 3 + c) * W;
+                    for (x = 0; x < i0; x++)
+                        tmp[x] += bt_one(pa[x], pal[x], pah[x], bv[r0], bl[r0], bh[r0]);
+                    for (x = i0; x < nx; x++)
+                        tmp[x] += bt_one(pa[x], pal[x], pah[x], pb[x], pbl[x], pbh[x]);
+                }
+                for (x = 0; x < nx; x++) {
+                    float t = tmp[x] * (1.0f / 3.0f);
+                    out[(size_t)x * L] = t < trunc ? t : trunc;
+                }
+            }
+        }
+        for (x = 0; x < W; x++) {
+            size_t p = (size_t)y * W + x;
+            for (d = 0; d < 2; d++) {
+                int qx = x + (d == 0), qy = y + (d == 1);
+                float mx = 0;
+                if (qx >= W || qy >= H) { w[d * np + p] = 0; continue; }
+                for (c = 0; c < 3; c++) {
+                    float t = A[p * 3 + c] - A[((size_t)qy * W + qx) * 3 + c];
+                    if (t < 0) t = -t;
+                    if (t > mx) mx = t;
+                }
+                w[d * np + p] = mx < contrast ? 3 * lambda : lambda;
+            }
+        }
+    }
+    free(lo); free(hi); free(av); free(al); free(ah); free(bv); free(bl); free(bh);
+    *costs_out = costs;
+    *w_out = w;
+}
+
 static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -129,7 +215,9 @@ int main(int argc, char **argv)
 {
     int W, H, W2, H2, L, reps = 7, r;
     float *A, *B, *rc = NULL;
-    double *rw = NULL, tref[64], tdsl[64], maxd = 0, lam, tr, con;
+    double *rw = NULL, tref[64], tdsl[64], ttun[64], maxd = 0, maxt = 0, lam, tr, con;
+    float *tc = NULL;
+    double *tw = NULL;
     gcut_spec *s;
     gcut_diag dg;
     gcut_array a;
@@ -175,8 +263,15 @@ int main(int argc, char **argv)
         tref[r] = now() - t0;
         if (r + 1 < reps) { free(c); free(w); } else { rc = c; rw = w; }
         t0 = now();
-        /* a fresh build each time: binding drops the built costs */
-        gcut_spec_set_param(s, "disparities", (double)L);
+        reference_tuned(A, B, W, H, L, (float)tr, (float)lam, (float)con, &c, &w);
+        ttun[r] = now() - t0;
+        if (r + 1 < reps) { free(c); free(w); } else { tc = c; tw = w; }
+        t0 = now();
+        /* bind (copies the images, drops cached intervals) + build, as gcut run does */
+        a.data = A;
+        if (gcut_spec_bind(s, "left", &a) != GCUT_OK) { fprintf(stderr, "%s\n", gcut_spec_errmsg(s)); return 1; }
+        a.data = B;
+        if (gcut_spec_bind(s, "right", &a) != GCUT_OK) { fprintf(stderr, "%s\n", gcut_spec_errmsg(s)); return 1; }
         if (gcut_spec_build(s) != GCUT_OK) { fprintf(stderr, "%s\n", gcut_spec_errmsg(s)); return 1; }
         tdsl[r] = now() - t0;
     }
@@ -188,9 +283,11 @@ int main(int argc, char **argv)
         gcut_spec_data_costs(s, &dc, &n, &nl);
         gcut_spec_weights(s, &dw, &nw, &no);
         for (i = 0; i < n; i++) {
-            double t = dc[i] - rc[i];
+            double t = dc[i] - rc[i], u = tc[i] - rc[i];
             if (t < 0) t = -t;
             if (t > maxd) maxd = t;
+            if (u < 0) u = -u;
+            if (u > maxt) maxt = u;
         }
         for (i = 0; i < nw; i++) {
             double t = dw[i] - rw[i];
@@ -200,9 +297,12 @@ int main(int argc, char **argv)
     }
     qsort(tref, (size_t)reps, sizeof(double), cmp);
     qsort(tdsl, (size_t)reps, sizeof(double), cmp);
-    printf("size=%dx%d labels=%d ref_seconds=%.4f dsl_seconds=%.4f ratio=%.3f max_abs_diff=%g\n",
-           W, H, L, tref[reps / 2], tdsl[reps / 2], tdsl[reps / 2] / tref[reps / 2], maxd);
-    free(rc); free(rw); free(A); free(B);
+    qsort(ttun, (size_t)reps, sizeof(double), cmp);
+    printf("size=%dx%d labels=%d ref_seconds=%.4f tuned_seconds=%.4f dsl_seconds=%.4f ratio=%.3f "
+           "ratio_tuned=%.3f max_abs_diff=%g tuned_max_abs_diff=%g\n",
+           W, H, L, tref[reps / 2], ttun[reps / 2], tdsl[reps / 2], tdsl[reps / 2] / tref[reps / 2],
+           tdsl[reps / 2] / ttun[reps / 2], maxd, maxt);
+    free(rc); free(rw); free(tc); free(tw); free(A); free(B);
     gcut_spec_free(s);
-    return maxd > 1e-4 ? 3 : 0;
+    return maxd > 1e-4 || maxt > 1e-4 ? 3 : 0;
 }

@@ -59,6 +59,7 @@ typedef struct ectx {
 } ectx;
 
 #define CHUNK 64
+#define BT_PIECE 512 /* pixels per k_btmean pass (stack buffer) */
 
 /* double -> float without undefined behaviour: out of range gives +-inf. */
 static float f32(double v)
@@ -807,10 +808,10 @@ static void k_btmean(gcut_spec *s, const ins *I, float *o, size_t os, float T, l
 {
     const sp_input *A = &s->in[I->img], *B = &s->in[I->img2];
     int k = I->nb == 4, C = A->arr.c, c;
-    float tmp[CHUNK], inv = 1.0f / (float)C;
+    float tmp[BT_PIECE], inv = 1.0f / (float)C;
     gcut_index x, done, m;
     for (done = 0; done < nx; done += m) {
-        m = nx - done < CHUNK ? nx - done : CHUNK;
+        m = nx - done < BT_PIECE ? nx - done : BT_PIECE;
         for (c = 0; c < C; c++) bt_chunk(A, B, k, row, c, sh, x0 + done, m, tmp, c > 0);
         if (os == 1) {
             float *oo = o + done;
@@ -1261,7 +1262,7 @@ gcut_status gcut__eval_data(gcut_spec *s)
 {
     gcut_status st;
     gcut__prog *p;
-    gcut_index y, z, x, W = s->W;
+    gcut_index y, z, x, W = s->W, cw;
     int l, L = s->L, big = 0;
     ectx c;
     float *root;
@@ -1271,8 +1272,12 @@ gcut_status gcut__eval_data(gcut_spec *s)
     }
     p = gcut__prog_compile(s, s->data, CTX_DATA, 0, &st);
     if (p == NULL) return st;
-    /* chunks of CHUNK pixels keep the chunk's cost block (CHUNK x L floats) in cache */
-    st = prepare(s, p, W < CHUNK ? W : CHUNK);
+    /* chunks of cw pixels keep the chunk's cost block (cw x L floats, <= 32 KiB
+     * unless L > 128) in cache while it is written label by label */
+    cw = 4096 / L;
+    if (cw < CHUNK) cw = CHUNK;
+    if (cw > W) cw = W;
+    st = prepare(s, p, cw);
     if (st != GCUT_OK) { gcut__prog_free(s, p); return st; }
     memset(&c, 0, sizeof c);
     c.s = s;
@@ -1284,8 +1289,8 @@ gcut_status gcut__eval_data(gcut_spec *s)
             int bad = 0;
             gcut_index x0;
             c.y = y; c.z = z;
-            for (x0 = 0; x0 < W; x0 += CHUNK) {
-                gcut_index nx = W - x0 < CHUNK ? W - x0 : CHUNK;
+            for (x0 = 0; x0 < W; x0 += cw) {
+                gcut_index nx = W - x0 < cw ? W - x0 : cw;
                 float *dc = dst + (size_t)x0 * L;
                 c.x0 = x0; c.n = nx;
                 exec(s, p, &c, 1);
