@@ -73,3 +73,29 @@ fuzz-cameras:
 	clang++ $(FUZZ_CAM_FLAGS) -O1 -fsanitize=fuzzer,address,undefined -o $(BUILD)/fuzz/fuzz_cameras/fuzz_cameras $(FUZZ_CAM_SRC)
 	cp -r tests/fuzz/corpus/fuzz_cameras/. $(BUILD)/fuzz/fuzz_cameras/corpus/
 	$(BUILD)/fuzz/fuzz_cameras/fuzz_cameras -max_total_time=$(FUZZ_SECONDS) -max_len=8192 $(BUILD)/fuzz/fuzz_cameras/corpus
+
+# ---- NIfTI reader fuzz target (tests/fuzz/fuzz_nifti.cpp) ---------------------------
+FUZZ_NII_SRC := tests/fuzz/fuzz_nifti.cpp frontends/cli/nifti.cpp frontends/cli/cli_util.cpp
+$(BUILD)/tests/fuzz_nifti_replay: $(FUZZ_NII_SRC) tests/fuzz/regression_driver.c frontends/cli/image_io.hpp
+	@mkdir -p $(@D)
+	$(CC) -O1 -g -c tests/fuzz/regression_driver.c -o $@.driver.o
+	$(CXX) $(FUZZ_CAM_FLAGS) -O1 -o $@ $(FUZZ_NII_SRC) $@.driver.o -lz
+$(BUILD)/tests/fuzz_nifti_replay_san: $(FUZZ_NII_SRC) tests/fuzz/regression_driver.c frontends/cli/image_io.hpp
+	@mkdir -p $(@D)
+	$(CC) -O1 -g -fsanitize=address,undefined -c tests/fuzz/regression_driver.c -o $@.driver.o
+	$(CXX) $(FUZZ_CAM_FLAGS) -O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+	    -o $@ $(FUZZ_NII_SRC) $@.driver.o -lz
+
+.PHONY: fuzz-nifti-replay sanitize-nifti fuzz-nifti
+fuzz-nifti-replay: $(BUILD)/tests/fuzz_nifti_replay
+	@$< tests/fuzz/corpus/fuzz_nifti >/dev/null && echo "fuzz-nifti-replay: corpus OK"
+sanitize-nifti: $(BUILD)/tests/fuzz_nifti_replay_san
+	@$< tests/fuzz/corpus/fuzz_nifti >/dev/null && echo "sanitize-nifti: corpus OK under ASan+UBSan"
+TEST_TARGETS += fuzz-nifti-replay
+SANITIZE_TARGETS += sanitize-nifti
+
+fuzz-nifti:
+	@mkdir -p $(BUILD)/fuzz/fuzz_nifti/corpus
+	clang++ $(FUZZ_CAM_FLAGS) -O1 -fsanitize=fuzzer,address,undefined -o $(BUILD)/fuzz/fuzz_nifti/fuzz_nifti $(FUZZ_NII_SRC) -lz
+	cp -r tests/fuzz/corpus/fuzz_nifti/. $(BUILD)/fuzz/fuzz_nifti/corpus/
+	$(BUILD)/fuzz/fuzz_nifti/fuzz_nifti -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -rss_limit_mb=2048 $(BUILD)/fuzz/fuzz_nifti/corpus

@@ -43,6 +43,8 @@ Array read_image(const std::string &path, int want_channels = 0);
 // NIfTI-1 (.nii or .nii.gz): uint8, int8, int16, uint16, int32, uint32, float32,
 // float64; scl_slope/scl_inter applied; dims 4..7 become channels.
 Array read_nifti(const std::string &path);
+// The same from the (uncompressed) bytes of a file; name is used in messages.
+Array parse_nifti(const std::string &bytes, const std::string &name);
 // Writes float32 unless every sample is an integer in 0..255 (uint8) or
 // 0..65535 (uint16).  Keeps the source header's geometry if a.nifti_header is set.
 void write_nifti(const std::string &path, const Array &a);
