@@ -179,8 +179,8 @@ GCUT_API gcut_status gcut_spec_label_values(const gcut_spec *s, const double **v
 
 /* Results of the last run: i in 0..output_count-1 are the declared outputs in
  * order; i == -1 is the label map (label values).  Or by name (i ignored when
- * name != NULL; "label" is the label map).  out->data stays valid until the next
- * run or free. */
+ * name != NULL; "label" is the label map).  out->data belongs to s and stays valid
+ * until the next bind, set_param, build, run or free.  GCUT_EMISUSE before a run. */
 GCUT_API gcut_status gcut_spec_output(const gcut_spec *s, int i, const char *name,
                                       gcut_array *out);
 GCUT_API gcut_status gcut_spec_stat(const gcut_spec *s, int stat, double *value);
