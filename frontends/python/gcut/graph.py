@@ -76,6 +76,7 @@ class Graph(object):
         self._ps = np.zeros_like(self._ts)             # what the library holds now
         self._pt = np.zeros_like(self._ts)
         self._solved = False
+        self._pushed = False
         self._flow = 0.0
 
     # ---- lifetime ------------------------------------------------------------
@@ -209,6 +210,7 @@ class Graph(object):
         ids = as_index(nodeids, "add_grid_edges: nodeids").reshape(shape)
         # one bulk call per offset: sources = the nodes whose p + o is inside
         # the grid (or wraps, on periodic axes); no per-element work in Python
+        scratch = None
         for o, sv in offs:
             src, dst = [], []
             for ax, v in enumerate(o):
@@ -233,11 +235,21 @@ class Graph(object):
                 jj = np.roll(ids, tuple(-v for v in o), axis=tuple(range(nd)))[src]
             else:
                 jj = ids[dst]
-            ii = np.ascontiguousarray(ids[src]).reshape(-1)
-            jj = np.ascontiguousarray(jj).reshape(-1)
-            cc = np.multiply(w[src], sv).reshape(-1)
-            rr = cc if symmetric else np.zeros_like(cc)
-            self._add_edges_raw(ii, jj, np.ascontiguousarray(cc), np.ascontiguousarray(rr))
+            # one set of scratch buffers for all offsets (the library copies them):
+            # fresh 30 MB arrays per offset cost more in page faults than the copies
+            sub = ids[src].shape
+            m = int(np.prod(sub))
+            if scratch is None or scratch[0].size < m:
+                scratch = (np.empty(m, dtype=_ffi.index_dtype), np.empty(m, dtype=_ffi.index_dtype),
+                           np.empty(m), np.zeros(m))
+            ii = scratch[0][:m]
+            np.copyto(ii.reshape(sub), ids[src])
+            jv = scratch[1][:m]
+            np.copyto(jv.reshape(sub), jj)
+            cc = scratch[2][:m]
+            np.multiply(w[src], sv, out=cc.reshape(sub))
+            rr = cc if symmetric else scratch[3][:m]
+            self._add_edges_raw(ii, jv, cc, rr)
 
     def set_edge_capacity(self, edge, capacity, rcapacity):
         """New absolute capacities of edge id `edge` (before or after maxflow)."""
@@ -313,6 +325,22 @@ class Graph(object):
     def _push_terminals(self):
         n = self._n
         S, T = self._ts[:n], self._tt[:n]
+        if n and not self._solved and not self._pushed and \
+                not (np.isinf(S).any() or np.isinf(T).any()):
+            # first hand-over, finite capacities: straight into the arrays the
+            # library will hold (no delta temporaries; page faults dominate at 4M)
+            m = np.minimum(S, T)
+            np.subtract(S, m, out=self._ps[:n])
+            np.subtract(T, m, out=self._pt[:n])
+            idx = np.arange(n, dtype=_ffi.index_dtype)
+            st = fn("gcut_graph_add_tweights_bulk")(self._handle(), n, ptr(idx), ptr(self._ps[:n]),
+                                                   ptr(self._pt[:n]))
+            if st:
+                self._ps[:n] = 0.0
+                self._pt[:n] = 0.0
+                self._check(st, "maxflow (terminal capacities)")
+            self._pushed = True
+            return float(m.sum())
         both_inf = np.isinf(S) & np.isinf(T) & (S > 0) & (T > 0)
         if both_inf.any():
             k = int(np.flatnonzero(both_inf)[0])
@@ -338,6 +366,7 @@ class Graph(object):
                                                    ptr(dsv), ptr(dtv))
             self._check(st, "maxflow (terminal capacities)")
             self._ps[:n], self._pt[:n] = ws, wt
+            self._pushed = True
         return float(np.sum(m)) if n else 0.0
 
     # ---- solving --------------------------------------------------------------------
@@ -420,6 +449,7 @@ class Graph(object):
         for name in ("_ts", "_tt", "_ps", "_pt"):
             getattr(self, name)[:] = 0.0
         self._solved = False
+        self._pushed = False
         self._flow = 0.0
 
     def __repr__(self):
