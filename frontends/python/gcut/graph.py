@@ -350,8 +350,8 @@ class Graph(object):
             m = np.minimum(S, T)
             m[np.isinf(m)] = 0.0  # -inf on one side: keep as is (invalid, reported by C)
             ws, wt = S - m, T - m
-        ds, dt = ws - self._ps[:n], wt - self._pt[:n]
         with np.errstate(invalid="ignore"):
+            ds, dt = ws - self._ps[:n], wt - self._pt[:n]
             ch = np.flatnonzero((ds != 0) | (dt != 0) | np.isnan(ds) | np.isnan(dt))
         if ch.size:
             if self._solved:
