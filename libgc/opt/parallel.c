@@ -119,6 +119,164 @@ static void mark(gcut_graph *g, gcut_index i)
     }
 }
 
+#ifndef GCUT_ARCS_CSR
+/* ---- in-place blocks (default linked arc layout) ------------------------------------
+ * No copy: each thread unlinks the crossing arcs from its nodes' arc lists (the lists
+ * are restored from saved_first/saved_aux afterwards), starts BK on a "view" -- a copy
+ * of g's header with its own queues, orphan buffer, time and flow -- and BK then only
+ * ever reaches its own block.  The view of block [0,h) has n_nodes = h, so BK's
+ * timestamp renormalisation stays inside it; the view of [h,n) could renormalise all
+ * n nodes, so it is used only when that cannot happen (integer capacities with a
+ * terminal total below the time limit: every augmentation pushes >= 1). */
+typedef struct view_job {
+    gcut_graph *g;
+    gcut_graph v;
+    gcut_index lo, hi;
+    const gcut_index *saved_first, *saved_aux;
+    double flow;
+    gcut_status st;
+} view_job;
+
+static void *view_run(void *arg)
+{
+    view_job *jb = (view_job *)arg;
+    gcut_graph *g = jb->g, *v = &jb->v;
+    gcut__node *nodes = g->nodes;
+    gcut__arc *arcs = g->arcs;
+    gcut_index lo = jb->lo, hi = jb->hi, i, a, *link, k, top, d, *stack;
+    /* 1. intra-block arc lists; nodes start as in a fresh solve, queued as changed */
+    for (i = lo; i < hi; i++) {
+        gcut__node *p = &nodes[i];
+        link = &p->first;
+        for (a = jb->saved_first[i]; a != GCUT__NONE; a = jb->saved_aux[a]) {
+            gcut_index h = arcs[a].head;
+            if (h >= lo && h < hi) {
+                *link = a;
+                link = &arcs[a].aux;
+            }
+        }
+        *link = GCUT__NONE;
+        p->next = GCUT__NONE;
+        p->changed = 0;
+        p->ts = 0;
+        p->dist = 1;
+        if (p->tr_cap != 0) {
+            p->is_sink = (unsigned char)(p->tr_cap < 0);
+            p->parent = GCUT__TERMINAL;
+            p->changed = 1;
+            if (v->q2_last != GCUT__NONE) nodes[v->q2_last].next = i;
+            else v->q2_first = i;
+            v->q2_last = i;
+            p->next = i;
+            v->n_changed++;
+        } else {
+            p->parent = GCUT__NONE;
+        }
+    }
+    /* 2. solve (the re-solve entry only visits the queued nodes) */
+    jb->st = gcut__maxflow_bk(v, GCUT_REUSE_TREES, &jb->flow);
+    /* 3. exact depths (see exact_depths) and timestamps 0 */
+    if (jb->st == GCUT_OK) {
+        stack = v->orph;
+        for (i = lo; i < hi; i++) nodes[i].dist = 0;
+        for (i = lo; i < hi; i++) {
+            nodes[i].ts = 0;
+            if (nodes[i].parent == GCUT__NONE || nodes[i].dist != 0) continue;
+            top = 0;
+            k = i;
+            while (nodes[k].dist == 0 && nodes[k].parent >= 0) {
+                stack[top++] = k;
+                k = arcs[nodes[k].parent].head;
+            }
+            if (nodes[k].dist == 0) nodes[k].dist = 1;
+            d = nodes[k].dist;
+            while (top > 0) nodes[stack[--top]].dist = ++d;
+        }
+    }
+    /* 4. the full arc lists again */
+    for (i = lo; i < hi; i++) {
+        nodes[i].first = jb->saved_first[i];
+        for (a = jb->saved_first[i]; a != GCUT__NONE; a = jb->saved_aux[a])
+            arcs[a].aux = jb->saved_aux[a];
+    }
+    return NULL;
+}
+
+static gcut_status parallel_inplace(gcut_graph *g, gcut_index h, double *flow)
+{
+    view_job jb[2];
+    pthread_t th;
+    gcut_index n = g->n_nodes, m = 2 * g->n_edges, i, a, *saved_first = NULL, *saved_aux = NULL;
+    gcut_status st;
+    int b, started = 0;
+    st = gcut__opt_alloc(g, (void **)&saved_first, (size_t)n, sizeof(gcut_index), "maxflow (threads)");
+    if (st != GCUT_OK) return st;
+    st = gcut__opt_alloc(g, (void **)&saved_aux, (size_t)m, sizeof(gcut_index), "maxflow (threads)");
+    if (st != GCUT_OK) {
+        gcut__opt_free(g, saved_first, (size_t)n, sizeof(gcut_index));
+        return st;
+    }
+    for (i = 0; i < n; i++) saved_first[i] = g->nodes[i].first;
+    for (a = 0; a < m; a++) saved_aux[a] = g->arcs[a].aux;
+    for (b = 0; b < 2; b++) {
+        view_job *j = &jb[b];
+        j->g = g;
+        j->v = *g;
+        j->lo = b == 0 ? 0 : h;
+        j->hi = b == 0 ? h : n;
+        j->saved_first = saved_first;
+        j->saved_aux = saved_aux;
+        j->flow = 0;
+        j->st = GCUT_OK;
+        j->v.n_nodes = b == 0 ? h : n;
+        j->v.orph = g->orph + j->lo;
+        j->v.orph_cap = j->hi - j->lo;
+        j->v.q1_first = j->v.q1_last = j->v.q2_first = j->v.q2_last = GCUT__NONE;
+        j->v.n_changed = 0;
+        j->v.time = 0;
+        j->v.flow = 0;
+        j->v.solved = 1;
+        j->v.errmsg[0] = '\0';
+    }
+    if (pthread_create(&th, NULL, view_run, &jb[1]) == 0) started = 1;
+    view_run(&jb[0]);
+    if (started) pthread_join(th, NULL);
+    else view_run(&jb[1]);
+    gcut__opt_free(g, saved_aux, (size_t)m, sizeof(gcut_index));
+    gcut__opt_free(g, saved_first, (size_t)n, sizeof(gcut_index));
+    /* both blocks' augmentations happened in g: the cut identity needs their flow */
+    g->flow += jb[0].flow + jb[1].flow;
+    for (b = 0; b < 2; b++)
+        if (jb[b].st != GCUT_OK) {
+            memcpy(g->errmsg, jb[b].v.errmsg, GCUT_ERRMSG_SIZE);
+            g->solved = 0;
+            g->q1_first = g->q1_last = g->q2_first = g->q2_last = GCUT__NONE;
+            for (i = 0; i < n; i++) { g->nodes[i].next = GCUT__NONE; g->nodes[i].changed = 0; }
+            g->n_changed = 0;
+            return jb[b].st;
+        }
+    g->q1_first = g->q1_last = g->q2_first = g->q2_last = GCUT__NONE;
+    g->n_changed = 0;
+    g->time = 0;
+    g->solved = 1;
+    g->ever_solved = 1;
+    for (a = 0; a < m; a++) {
+        gcut_index sa = GCUT__SISTER(g->arcs, a), u, v;
+        if (a > sa) continue;
+        u = g->arcs[a].head;
+        v = g->arcs[sa].head;
+        if ((u < h) != (v < h)) {
+            mark(g, u);
+            mark(g, v);
+        }
+    }
+#ifdef GCUT_OPT_DEBUG
+    if (gcut__graph_check(g) != 0) return GCUT_EINVAL;
+#endif
+    return gcut_graph_maxflow(g, GCUT_REUSE_TREES, flow);
+}
+#endif
+
 gcut_status gcut_graph_maxflow_parallel(gcut_graph *g, int threads, double *flow)
 {
     block_job jb[2];
@@ -142,6 +300,22 @@ gcut_status gcut_graph_maxflow_parallel(gcut_graph *g, int threads, double *flow
     if (st != GCUT_OK) return st;
     m = 2 * g->n_edges;
     h = n / 2;
+#ifndef GCUT_ARCS_CSR
+    /* in place when the block [h,n) cannot reach BK's timestamp limit (see above) */
+    if (g->all_int) {
+        /* block [h,n)'s flow (>= its number of augmentations) is at most the smaller of
+           its total source and total sink capacity */
+        double ss = 0, st2 = 0;
+        gcut_index i;
+        for (i = h; i < n; i++) {
+            double t = g->nodes[i].tr_cap;
+            if (t > 0) ss += t;
+            else st2 -= t;
+        }
+        if ((ss < st2 ? ss : st2) < (double)(g->time_limit / 4))
+            return parallel_inplace(g, h, flow);
+    }
+#endif
     memset(jb, 0, sizeof jb);
     jb[0].lo = 0;
     jb[0].hi = h;

@@ -132,15 +132,18 @@ static double edmonds_karp(const prob *p)
 static void random_prob(prob *p, int n, int m)
 {
     int k;
+    /* half of the graphs get half-integer capacities (exact in binary): they are not
+       integer-valued, which selects the copying variant of the two-thread solve */
+    double sc = rnd(2) ? 0.5 : 1.0;
     prob_alloc(p, n, m);
     for (k = 0; k < m; k++) {
         int u = (int)rnd((unsigned)n), v = (int)rnd((unsigned)n);
         if (u == v) continue;
-        add(p, u, v, (double)rnd(10), rnd(3) ? (double)rnd(10) : 0.0);
+        add(p, u, v, sc * rnd(10), rnd(3) ? sc * rnd(10) : 0.0);
     }
     for (k = 0; k < n; k++) {
-        if (rnd(3) == 0) p->ts[k] = (double)rnd(20);
-        if (rnd(3) == 0) p->tt[k] = (double)rnd(20);
+        if (rnd(3) == 0) p->ts[k] = sc * rnd(20);
+        if (rnd(3) == 0) p->tt[k] = sc * rnd(20);
     }
 }
 
@@ -288,6 +291,11 @@ static void test_grids(void)
         prob p;
         int *perm;
         grid_prob(&p, cfg[c][0], cfg[c][1], cfg[c][2], cfg[c][3]);
+        if (c % 2 == 1) { /* half-integer capacities: not integer-valued */
+            int k;
+            for (k = 0; k < p.m; k++) { p.c[k] *= 0.5; p.r[k] *= 0.5; }
+            for (k = 0; k < p.n; k++) { p.ts[k] *= 0.5; p.tt[k] *= 0.5; }
+        }
         sprintf(what, "grid %dx%dx%d %s", cfg[c][0], cfg[c][1], cfg[c][2], cfg[c][3] ? "full" : "N4/N6");
         check_all(what, &p, NULL, p.n <= 300 ? edmonds_karp(&p) : -1, 1);
         perm = random_perm(p.n);
@@ -407,7 +415,10 @@ static void test_memory(void)
                    "estimated %.0f (estimate/peak %.3f)\n",
                    n, m, mname[meth == 0 ? M_SERIAL : meth == 1 ? M_BFS : M_PAR],
                    (unsigned long)cnt.peak, (unsigned long)cnt.live, est, est / (double)cnt.peak);
-            CHECK(est >= (double)cnt.peak && est <= 1.35 * (double)cnt.peak + 4096,
+            /* two threads: the estimate covers the copying variant (any capacities);
+               integer graphs take the in-place variant, which needs less */
+            CHECK(est >= (double)cnt.peak &&
+                      est <= (meth == 2 ? 2.0 : 1.35) * (double)cnt.peak + 4096,
                   "estimate %.0f vs measured peak %lu", est, (unsigned long)cnt.peak);
             /* the graph-level limit covers the temporary copies: ordered / parallel solves
                fail cleanly below what they need, and the graph stays usable */
