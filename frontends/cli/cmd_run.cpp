@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "image_io.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -136,6 +137,7 @@ struct Progress {
     bool enabled = false, tty = false;
     int n_labels = 0;
     int last_cycle = -1;
+    int moves_in_cycle = 0; // labels are visited in any order: count the moves
     double last_energy = NAN;
     double t0 = 0;
     bool dirty = false;
@@ -152,10 +154,12 @@ struct Progress {
 
 extern "C" int progress_cb(void *ud, int cycle, int label, double energy) {
     Progress *p = static_cast<Progress *>(ud);
+    if (cycle != p->last_cycle) p->moves_in_cycle = 0;
+    ++p->moves_in_cycle;
     if (p->enabled) {
         if (p->tty) {
             int L = p->n_labels > 0 ? p->n_labels : 1;
-            int done = label < 0 ? L : (label % L) + 1;
+            int done = label < 0 ? L : std::min(p->moves_in_cycle, L);
             int width = 30, fill = (int)((double)done / L * width);
             std::string bar(fill, '#');
             bar.resize(width, '.');
