@@ -1,18 +1,102 @@
-"""`gcut maxflow`: flows and cuts against networkx, errors with file:line:col."""
+"""`gcut maxflow`: flows and cuts against independent oracles (a Dinic written here,
+and networkx when installed), errors with file:line:col."""
 import os
 import random
 import re
 
-import networkx as nx
+import collections
+
 import pytest
 
 from conftest import run
+
+try:  # networkx is a benchmark-only package; an own Dinic is the oracle without it
+    import networkx as nx
+except ImportError:  # pragma: no cover
+    nx = None
+
+
+class Net:
+    """A tiny directed graph with capacities (the part of networkx the tests use)."""
+
+    def __init__(self):
+        self.cap = collections.defaultdict(float)
+        self.nodes = set()
+
+    def add_nodes_from(self, ns):
+        self.nodes.update(ns)
+
+    def has_edge(self, u, v):
+        return (u, v) in self.cap
+
+    def add_edge(self, u, v, capacity):
+        self.nodes.update((u, v))
+        self.cap[(u, v)] = capacity
+
+    def number_of_edges(self):
+        return len(self.cap)
+
+    def edges(self, data=False):
+        return [(u, v, {"capacity": c}) for (u, v), c in self.cap.items()]
+
+
+def dinic(g, s, t):
+    """Max-flow value by Dinic's algorithm (independent of gcut's BK)."""
+    res = collections.defaultdict(dict)
+    for (u, v), c in g.cap.items():
+        res[u][v] = res[u].get(v, 0) + c
+        res[v].setdefault(u, 0)
+    flow = 0
+    while True:
+        level = {s: 0}
+        q = collections.deque([s])
+        while q:
+            u = q.popleft()
+            for v, c in res[u].items():
+                if c > 0 and v not in level:
+                    level[v] = level[u] + 1
+                    q.append(v)
+        if t not in level:
+            return flow
+        it = {u: list(res[u]) for u in res}
+
+        def dfs(u, f):
+            if u == t:
+                return f
+            while it[u]:
+                v = it[u][-1]
+                c = res[u][v]
+                if c > 0 and level.get(v) == level[u] + 1:
+                    d = dfs(v, min(f, c))
+                    if d > 0:
+                        res[u][v] -= d
+                        res[v][u] += d
+                        return d
+                it[u].pop()
+            return 0
+        while True:
+            f = dfs(s, float("inf"))
+            if f == 0:
+                break
+            flow += f
+
+
+def max_flow(g, s, t):
+    if nx is not None:
+        ng = nx.DiGraph()
+        for u, v, d in g.edges(data=True):
+            ng.add_edge(u, v, capacity=d["capacity"])
+        ng.add_nodes_from(g.nodes)
+        want = nx.maximum_flow_value(ng, s, t) if ng.number_of_edges() else 0
+        assert want == dinic(g, s, t)  # two independent oracles agree
+        return want
+    return dinic(g, s, t)
 
 
 def random_dimacs(rng, n, m, cap_hi=20, inf_frac=0.0):
     """A random DIMACS max-flow problem: (text, networkx DiGraph, s, t)."""
     s, t = 1, n
-    g = nx.DiGraph()
+    g = Net()
     g.add_nodes_from(range(1, n + 1))
     lines = ["c random graph", "p max %d %d" % (n, m), "n %d s" % s, "n %d t" % t]
     for _ in range(m):
@@ -22,10 +106,7 @@ def random_dimacs(rng, n, m, cap_hi=20, inf_frac=0.0):
             v = rng.randint(1, n)
         c = rng.randint(0, cap_hi)
         lines.append("a %d %d %d" % (u, v, c))
-        if g.has_edge(u, v):
-            g[u][v]["capacity"] += c
-        else:
-            g.add_edge(u, v, capacity=c)
+        g.add_edge(u, v, capacity=g.cap[(u, v)] + c if g.has_edge(u, v) else c)
     return "\n".join(lines) + "\n", g, s, t
 
 
@@ -55,7 +136,7 @@ def test_random_flow_and_cut(gcut, tmp_path, seed):
     cut = tmp_path / "g.cut"
     r = gcut("maxflow", f, "--cut", cut)
     assert r.rc == 0, r.err
-    want = nx.maximum_flow_value(g, s, t) if g.number_of_edges() else 0
+    want = max_flow(g, s, t)
     got = r.last
     assert float(got["flow"]) == want
     assert got["flow"] == str(want)  # integers printed exactly
@@ -72,11 +153,11 @@ def test_grid_flow(gcut, tmp_path):
     rng = random.Random(7)
     W = H = 30
     s, t = W * H + 1, W * H + 2
-    g = nx.DiGraph()
+    g = Net()
     lines = []
     def arc(u, v, c):
         lines.append("a %d %d %d" % (u, v, c))
-        g.add_edge(u, v, capacity=g[u][v]["capacity"] + c if g.has_edge(u, v) else c)
+        g.add_edge(u, v, capacity=g.cap[(u, v)] + c if g.has_edge(u, v) else c)
     for y in range(H):
         for x in range(W):
             p = y * W + x + 1
@@ -91,7 +172,7 @@ def test_grid_flow(gcut, tmp_path):
     f.write_text(text)
     r = gcut("maxflow", f, "--cut", tmp_path / "c")
     assert r.rc == 0, r.err
-    want = nx.maximum_flow_value(g, s, t)
+    want = max_flow(g, s, t)
     assert float(r.last["flow"]) == want
     assert cut_capacity(g, read_cut(tmp_path / "c")) == want
 
@@ -168,7 +249,7 @@ def test_order_and_threads(gcut, tmp_path, args):
         assert r.rc == 1 and "order" in r.err.lower(), r.err  # SuiteSparse not built in
         return
     assert r.rc == 0, r.err
-    want = nx.maximum_flow_value(g, s, t)
+    want = max_flow(g, s, t)
     assert float(r.last["flow"]) == want
     assert cut_capacity(g, read_cut(tmp_path / "c")) == want
     if args != ["--order", "none"]:
