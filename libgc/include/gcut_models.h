@@ -58,6 +58,7 @@ typedef struct gcut_scene gcut_scene;
 #define GCUT_SCENE_FILL        9  /* kz2: 1 = fill occluded pixels (sec. 4.5.3; default 0)    */
 #define GCUT_SCENE_K_FACTOR   10  /* multiply the heuristic K by this (default 1)            */
 #define GCUT_SCENE_INIT       11  /* multicam: initial label for all pixels (default 0 = deepest) */
+#define GCUT_SCENE_LAMBDA_FACTOR 12 /* lambda = factor * K when LAMBDA is unset (default 0.2)  */
 
 #define GCUT_PAIRS_ADJACENT 0     /* views (i, i+1) in the given order */
 #define GCUT_PAIRS_ALL      1     /* all i < j */

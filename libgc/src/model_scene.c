@@ -43,6 +43,7 @@ gcut_status gcut_scene_create(gcut_scene **out, int nviews, int width, int heigh
     s->opt_K = s->opt_lambda = s->opt_cycles = s->opt_trunc = s->opt_power = -1;
     s->opt_thresh = s->opt_pairs = s->opt_fill = s->opt_kfactor = s->opt_init = -1;
     s->opt_seed = -1;
+    s->opt_lfactor = -1;
     s->pairs_mode = -1;
     nb = (size_t)N * (size_t)channels;
     s->img = (unsigned char **)gcut__alloc(&s->mem, sizeof(unsigned char *) * (size_t)nviews);
@@ -139,6 +140,7 @@ gcut_status gcut_scene_set_option(gcut_scene *s, int option, double v)
         s->opt_pairs = v; break;
     case GCUT_SCENE_FILL: s->opt_fill = v; break;
     case GCUT_SCENE_K_FACTOR: s->opt_kfactor = v; break;
+    case GCUT_SCENE_LAMBDA_FACTOR: s->opt_lfactor = v; break;
     case GCUT_SCENE_INIT:
         if (v >= s->D) return sfail(s, GCUT_EINVAL, "set_option: init label %g >= ndisp", v);
         s->opt_init = v; break;
@@ -271,7 +273,7 @@ void gcut__scene_params(gcut_scene *s, double default_thresh)
         s->K = cnt ? sum / (double)cnt : 1.0;
         if (s->opt_kfactor >= 0) s->K *= s->opt_kfactor;
     }
-    s->lambda = s->opt_lambda >= 0 ? s->opt_lambda : s->K / 5.0;
+    s->lambda = s->opt_lambda >= 0 ? s->opt_lambda : s->K * (s->opt_lfactor >= 0 ? s->opt_lfactor : 0.2);
     s->thresh = s->opt_thresh >= 0 ? s->opt_thresh : default_thresh;
 }
 
