@@ -88,7 +88,16 @@ def parse_last(line):
 def run_once(cmd, timeout):
     """Run cmd; the max-flow timeout starts at its 'loaded' line (gcut: at process start,
     plus a load allowance).  Returns (dict of last line, None) or (None, reason)."""
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = None
+    for attempt in range(3):  # a binary being rebuilt by make is briefly not executable
+        try:
+            p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            break
+        except OSError as e:
+            why = "cannot run: %s" % e
+            time.sleep(2)
+    if p is None:
+        return None, why
     lines = []
     loaded = threading.Event()
 
