@@ -414,6 +414,69 @@ static void test_reuse(int count)
     printf("reuse: %ld re-solves equal to brute force and to a fresh solve\n", done);
 }
 
+/* reuse on a larger grid: unary changes, new pairs, new triples, new variables;
+ * fresh solves of the same term lists are the oracle */
+typedef struct { int k, v[3]; double t[8]; } gterm;
+static void add_g(gcut_energy *e, const gterm *g)
+{
+    if (g->k == 1) gcut_energy_add_term1(e, g->v[0], g->t[0], g->t[1]);
+    else if (g->k == 2) gcut_energy_add_term2(e, g->v[0], g->v[1], g->t);
+    else gcut_energy_add_term3(e, g->v[0], g->v[1], g->v[2], g->t);
+}
+static void test_reuse_grid(void)
+{
+    enum { W = 40, H = 30, MAXG = 20000 };
+    static gterm G[MAXG];
+    int ng = 0, round, k, nvar = W * H;
+    gcut_energy *e = NULL;
+    double val, val2;
+    gcut_energy_create(&e, 0, 0, NULL);
+    gcut_energy_set_option(e, GCUT_ENERGY_OPT_TOLERANCE, 0.0);
+    gcut_energy_add_vars(e, nvar, NULL);
+    for (k = 0; k < nvar; k++) { G[ng].k = 1; G[ng].v[0] = k; G[ng].t[0] = irand(-20, 20); G[ng].t[1] = irand(-20, 20); add_g(e, &G[ng++]); }
+    for (k = 0; k < nvar; k++) {
+        int x = k % W, y = k / W, w = irand(0, 12);
+        if (x + 1 < W) { G[ng].k = 2; G[ng].v[0] = k; G[ng].v[1] = k + 1; G[ng].t[0] = G[ng].t[3] = 0; G[ng].t[1] = G[ng].t[2] = w; add_g(e, &G[ng++]); }
+        if (y + 1 < H) { G[ng].k = 2; G[ng].v[0] = k; G[ng].v[1] = k + W; G[ng].t[0] = G[ng].t[3] = 0; G[ng].t[1] = G[ng].t[2] = w; add_g(e, &G[ng++]); }
+    }
+    CHECK(gcut_energy_minimize(e, 0, &val) == GCUT_OK, "grid first");
+    for (round = 0; round < 12; round++) {
+        gcut_energy *f = NULL;
+        int nadd = irand(1, 300);
+        if (round % 4 == 3) { gcut_energy_add_vars(e, 5, NULL); nvar += 5; }
+        for (k = 0; k < nadd && ng < MAXG - 1; k++) {
+            int kind = irand(1, 3), a;
+            gterm *g = &G[ng];
+            g->k = kind;
+            if (kind == 1) { g->v[0] = irand(0, nvar - 1); g->t[0] = irand(-30, 30); g->t[1] = irand(-30, 30); }
+            else if (kind == 2) {
+                int x = irand(0, nvar - 2);
+                g->v[0] = x; g->v[1] = irand(x + 1, nvar - 1);
+                for (a = 0; a < 4; a++) g->t[a] = irand(-10, 10);
+                if (g->t[0] + g->t[3] > g->t[1] + g->t[2]) g->t[3] -= g->t[0] + g->t[3] - g->t[1] - g->t[2];
+            } else {
+                /* regular cubic: negative cubic coefficient, regular pairwise parts */
+                int x = irand(0, nvar - 3);
+                g->v[0] = x; g->v[1] = x + 1; g->v[2] = x + 2;
+                for (a = 0; a < 8; a++) g->t[a] = 0;
+                g->t[7] = -irand(1, 9);
+            }
+            add_g(e, g);
+            ng++;
+        }
+        CHECK(gcut_energy_minimize(e, GCUT_REUSE_TREES, &val) == GCUT_OK, "grid reuse: %s", gcut_energy_errmsg(e));
+        gcut_energy_create(&f, 0, 0, NULL);
+        gcut_energy_set_option(f, GCUT_ENERGY_OPT_TOLERANCE, 0.0);
+        gcut_energy_add_vars(f, nvar, NULL);
+        for (k = 0; k < ng; k++) add_g(f, &G[k]);
+        CHECK(gcut_energy_minimize(f, 0, &val2) == GCUT_OK && val == val2, "grid round %d: reuse %g vs fresh %g",
+              round, val, val2);
+        gcut_energy_free(f);
+    }
+    gcut_energy_free(e);
+    printf("reuse on a %dx%d grid: 12 re-solves equal to fresh solves\n", W, H);
+}
+
 /* ---- 3. hard constraints ------------------------------------------------------------ */
 static void test_hard(int count)
 {
@@ -659,6 +722,7 @@ int main(int argc, char **argv)
            n / 4, dreg, dsplit, dnon, boundary_count);
     CHECK(nsplit >= n / 10 && nnon >= n / 10, "mix of cases too thin");
     test_reuse(n / 20 + 1);
+    test_reuse_grid();
     test_hard(n / 10 + 1);
     test_oom();
     if (failures) { printf("test_energy: %d FAILURES\n", failures); return 1; }
