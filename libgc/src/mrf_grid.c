@@ -30,19 +30,21 @@
 #define TERM_ (-2)
 #define ORPH_ (-3)
 
-typedef struct gnode {
+typedef struct gnode gnode;
+struct gnode {
     double tr;           /* residual terminal capacity: > 0 source, < 0 sink */
     gcut_index nxt;      /* active list link: -1 not queued, self = last */
     int ts, dist;        /* BK timestamp / distance to the terminal */
     signed char par;     /* direction to the parent, or NONE_/TERM_/ORPH_ */
     unsigned char tree;  /* 0 source tree, 1 sink tree */
-} gnode;
+};
 
 typedef struct gstate {
-    double *rc, *tr; /* residual arcs and terminal capacities after the last solve */
+    double *rc;      /* residual arcs after the last solve of this label */
+    struct gnode *nd;/* its nodes: residual terminal capacities and search trees */
     int *f;          /* the labeling that solve was built from */
     double F;        /* its flow (cut identity constant) */
-    int valid;
+    int valid, time;
 } gstate;
 
 struct gcut__gridflow {
@@ -56,6 +58,11 @@ struct gcut__gridflow {
     double *rc;            /* np * K2 arc residuals, node-major: rc[P*K2 + d] */
     gcut_index *orq;       /* orphan FIFO (ring of np entries) */
     double *rc_shared;     /* arcs when not recycling */
+    gnode *nd_shared;      /* nodes when not recycling */
+    unsigned char *mark;   /* np: node marked changed (recycling) */
+    gcut_index *mlist;     /* marked nodes */
+    size_t nm;
+    double *du0, *du1;     /* n: old minus new unary parts (recycling) */
     double *u0, *u1;       /* n: old unary costs (recycling) */
     int L, recycle;        /* recycle: one residual graph per label (gstate) */
     gstate *lab;
@@ -79,18 +86,20 @@ void gcut__gridflow_free(gcut_mrf *m)
     if (g == NULL)
         return;
     nrc = g->np * (size_t)g->K2;
-    gcut__free(&m->mem, g->nd, g->np * sizeof(gnode));
+    gcut__free(&m->mem, g->nd_shared, g->np * sizeof(gnode));
     gcut__free(&m->mem, g->rc_shared, nrc * sizeof(double));
-    gcut__free(&m->mem, g->orq, g->np * sizeof(gcut_index));
-    gcut__free(&m->mem, g->u0, (size_t)m->n * sizeof(double));
-    gcut__free(&m->mem, g->u1, (size_t)m->n * sizeof(double));
+    gcut__free(&m->mem, g->orq, 2 * g->np * sizeof(gcut_index));
+    gcut__free(&m->mem, g->mark, g->np);
+    gcut__free(&m->mem, g->mlist, g->np * sizeof(gcut_index));
+    gcut__free(&m->mem, g->du0, (size_t)m->n * sizeof(double));
+    gcut__free(&m->mem, g->du1, (size_t)m->n * sizeof(double));
     gcut__free(&m->mem, g->Dt, (size_t)m->n * (size_t)m->L * sizeof(double));
     gcut__free(&m->mem, g->Dcur, (size_t)m->n * sizeof(double));
     gcut__free(&m->mem, g->fc, (size_t)m->n * sizeof(int));
     if (g->lab != NULL) {
         for (l = 0; l < g->L; l++) {
             gcut__free(&m->mem, g->lab[l].rc, nrc * sizeof(double));
-            gcut__free(&m->mem, g->lab[l].tr, g->np * sizeof(double));
+            gcut__free(&m->mem, g->lab[l].nd, g->np * sizeof(gnode));
             gcut__free(&m->mem, g->lab[l].f, (size_t)m->n * sizeof(int));
         }
         gcut__free(&m->mem, g->lab, (size_t)g->L * sizeof(gstate));
@@ -144,28 +153,36 @@ static gcut_status gf_create(gcut_mrf *m)
         g->off[k] = o;
         g->off[k + g->K] = -o;
     }
-    g->nd = (gnode *)gcut__alloc(&m->mem, g->np * sizeof(gnode));
-    g->orq = (gcut_index *)gcut__alloc(&m->mem, g->np * sizeof(gcut_index));
-    g->u0 = (double *)gcut__alloc(&m->mem, (size_t)m->n * sizeof(double));
-    g->u1 = (double *)gcut__alloc(&m->mem, (size_t)m->n * sizeof(double));
     g->L = m->L;
-    /* recycle flows when one residual graph per label fits the budget */
-    per = (double)g->np * ((double)g->K2 * 8.0 + 8.0) + (double)m->n * 4.0;
+    /* recycle flows and trees when one residual graph per label fits the budget */
+    per = (double)g->np * ((double)g->K2 * 8.0 + (double)sizeof(gnode)) + (double)m->n * 4.0;
     g->recycle = m->reuse && per * (double)m->L <= GCUT__RECYCLE_BUDGET;
+    g->orq = (gcut_index *)gcut__alloc(&m->mem, 2 * g->np * sizeof(gcut_index));
     if (g->recycle) {
         g->lab = (gstate *)gcut__alloc(&m->mem, (size_t)m->L * sizeof(gstate));
         if (g->lab != NULL)
             memset(g->lab, 0, (size_t)m->L * sizeof(gstate));
+        g->mark = (unsigned char *)gcut__alloc(&m->mem, g->np);
+        g->mlist = (gcut_index *)gcut__alloc(&m->mem, g->np * sizeof(gcut_index));
+        g->du0 = (double *)gcut__alloc(&m->mem, (size_t)m->n * sizeof(double));
+        g->du1 = (double *)gcut__alloc(&m->mem, (size_t)m->n * sizeof(double));
+    } else {
+        g->nd_shared = (gnode *)gcut__alloc(&m->mem, g->np * sizeof(gnode));
     }
     m->gf = g;
-    if (g->nd == NULL || g->orq == NULL || g->u0 == NULL || g->u1 == NULL ||
-        (g->recycle && g->lab == NULL)) {
+    if (g->orq == NULL ||
+        (g->recycle && (g->lab == NULL || g->mark == NULL || g->mlist == NULL || g->du0 == NULL ||
+                        g->du1 == NULL)) ||
+        (!g->recycle && g->nd_shared == NULL)) {
         gcut__gridflow_free(m);
         return gcut__fail(m->err, GCUT_ENOMEM, "gcut_mrf_optimize: out of memory (grid graph of "
                           "%lu nodes)", (unsigned long)npd);
     }
-    /* padding nodes stay isolated forever */
-    memset(g->nd, 0, g->np * sizeof(gnode));
+    if (g->recycle)
+        memset(g->mark, 0, g->np);
+    else
+        memset(g->nd_shared, 0, g->np * sizeof(gnode));
+    g->nm = 0;
     /* optional label-major data costs (contiguous reads per move); without them
      * the site-major costs are read directly */
     g->Dt = (double *)gcut__alloc(&m->mem, (size_t)m->n * (size_t)m->L * sizeof(double));
@@ -228,7 +245,7 @@ static void orphan(bk *b, gcut_index p)
 {
     b->nd[p].par = ORPH_;
     b->g->orq[b->ot] = p;
-    b->ot = b->ot + 1 == b->g->np ? 0 : b->ot + 1;
+    b->ot = b->ot + 1 == 2 * b->g->np ? 0 : b->ot + 1;
     b->on++;
 }
 
@@ -292,6 +309,8 @@ static void adopt(bk *b, gcut_index x)
     const long *off = b->off;
     const int K = b->K, K2 = b->K2, t = nd[x].tree, T = b->time;
     int d, best = -1, bestd = BIGD;
+    if (nd[x].par != ORPH_)
+        return; /* re-rooted after it was queued (bk_resume) */
     for (d = 0; d < K2; d++) {
         gcut_index q = x + off[d], j;
         int steps;
@@ -338,21 +357,81 @@ static void adopt(bk *b, gcut_index x)
         nd[x].dist = bestd + 1;
         return;
     }
-    /* no parent: x becomes free; its neighbours may grow into it again */
+    /* no parent: x becomes free; its neighbours may grow into it again.  With
+     * reused trees (bk_resume) a neighbour of the other tree may also have a
+     * residual arc towards x that nobody has scanned yet: activate it too. */
     for (d = 0; d < K2; d++) {
         gcut_index q = x + off[d];
         int od = OPP(d), a = nd[q].par;
-        if (a == NONE_ || nd[q].tree != t)
+        if (a == NONE_)
             continue;
-        if (t == 0 ? RC(q, od) > 0 : RC(x, d) > 0)
+        if (nd[q].tree == 0 ? RC(q, od) > 0 : RC(x, d) > 0)
             act(b, q);
-        if (a == od)
+        if (a == od && nd[q].tree == t)
             orphan(b, q);
     }
     nd[x].par = NONE_;
 }
 
-static double bk_maxflow(gcut__gridflow *g, double F0)
+/* Reuse the search trees of the previous solve (Kohli & Torr 2005): only the
+ * marked nodes (end points of changed arcs, nodes with a changed terminal
+ * capacity) are re-rooted, orphaned or switched to the other tree, and made
+ * active; everything else keeps its tree. */
+static void bk_resume(bk *b, const gcut_index *mlist, size_t nm, unsigned char *mark)
+{
+    gnode *nd = b->nd;
+    double *rc = b->rc;
+    const long *off = b->off;
+    const int K = b->K, K2 = b->K2;
+    size_t i;
+    for (i = 0; i < nm; i++) {
+        gcut_index x = mlist[i];
+        gnode *v = nd + x;
+        int want = v->tr > 0 ? 0 : v->tr < 0 ? 1 : -1;
+        mark[x] = 0;
+        if (v->par == NONE_) {
+            if (want >= 0) {
+                v->tree = (unsigned char)want;
+                v->par = TERM_;
+                v->ts = b->time;
+                v->dist = 1;
+                act(b, x);
+            }
+            continue;
+        }
+        if (v->par == ORPH_ && want < 0) { /* queued orphan: adoption decides */
+            act(b, x);
+            continue;
+        }
+        if (want == v->tree) {
+            v->par = TERM_;
+            v->ts = b->time;
+            v->dist = 1;
+        } else if (want < 0) {
+            int d = v->par;
+            if (d == TERM_ ||
+                (v->tree == 0 ? !(RC(x + off[d], OPP(d)) > 0) : !(RC(x, d) > 0))) {
+                act(b, x);
+                orphan(b, x);
+                continue;
+            }
+        } else {
+            int d;
+            for (d = 0; d < K2; d++) {
+                gcut_index q = x + off[d];
+                if (nd[q].par == OPP(d) && nd[q].tree == v->tree)
+                    orphan(b, q);
+            }
+            v->tree = (unsigned char)want;
+            v->par = TERM_;
+            v->ts = b->time;
+            v->dist = 1;
+        }
+        act(b, x);
+    }
+}
+
+static double bk_maxflow(gcut__gridflow *g, double F0, int reuse, int *time)
 {
     bk b;
     const size_t np = g->np;
@@ -371,6 +450,18 @@ static double bk_maxflow(gcut__gridflow *g, double F0)
     b.oh = b.ot = b.on = 0;
     b.time = 0;
     b.flow = F0;
+    if (reuse) {
+        b.time = *time + 1;
+        bk_resume(&b, g->mlist, g->nm, g->mark);
+        g->nm = 0;
+        while (b.on > 0) {
+            gcut_index o = g->orq[b.oh];
+            b.oh = b.oh + 1 == 2 * np ? 0 : b.oh + 1;
+            b.on--;
+            adopt(&b, o);
+        }
+        goto main_loop;
+    }
     /* Greedy pre-push of the paths source -> p -> q -> sink of length two over
      * every arc (a valid preflow step: flow conservation holds at p and q).  It
      * removes most trivial augmentations and the orphan cascades they cause. */
@@ -413,6 +504,7 @@ static double bk_maxflow(gcut__gridflow *g, double F0)
             v->par = NONE_;
         }
     }
+main_loop:
     for (;;) {
         gcut_index x = pop_active(&b), meet_s = -1, meet_t = -1;
         int d, meet_d = -1;
@@ -473,7 +565,7 @@ static double bk_maxflow(gcut__gridflow *g, double F0)
         augment(&b, meet_s, meet_t, meet_d);
         while (b.on > 0) {
             gcut_index o = g->orq[b.oh];
-            b.oh = b.oh + 1 == np ? 0 : b.oh + 1;
+            b.oh = b.oh + 1 == 2 * np ? 0 : b.oh + 1;
             b.on--;
             adopt(&b, o);
         }
@@ -485,6 +577,7 @@ static double bk_maxflow(gcut__gridflow *g, double F0)
                 b.qt = x;
         }
     }
+    *time = b.time;
     return b.flow;
 }
 
@@ -593,7 +686,7 @@ static void e_update(double *r1, double *r2, double d1, double d2, double *trP, 
     }
 }
 
-/* Per-label residual graphs for flow recycling between cycles. */
+/* Per-label residual graphs and search trees for recycling between cycles. */
 static gcut_status lab_state(gcut_mrf *m, gcut__gridflow *g, int alpha, int *fresh)
 {
     gstate *S;
@@ -607,29 +700,42 @@ static gcut_status lab_state(gcut_mrf *m, gcut__gridflow *g, int alpha, int *fre
             memset(g->rc_shared, 0, nrc * sizeof(double));
         }
         g->rc = g->rc_shared;
+        g->nd = g->nd_shared;
         return GCUT_OK;
     }
     S = &g->lab[alpha];
     if (S->rc == NULL) {
         S->rc = (double *)gcut__alloc(&m->mem, nrc * sizeof(double));
-        S->tr = (double *)gcut__alloc(&m->mem, g->np * sizeof(double));
+        S->nd = (gnode *)gcut__alloc(&m->mem, g->np * sizeof(gnode));
         S->f = (int *)gcut__alloc(&m->mem, (size_t)m->n * sizeof(int));
-        if (S->rc == NULL || S->tr == NULL || S->f == NULL) {
+        if (S->rc == NULL || S->nd == NULL || S->f == NULL) {
             gcut__free(&m->mem, S->rc, nrc * sizeof(double));
-            gcut__free(&m->mem, S->tr, g->np * sizeof(double));
+            gcut__free(&m->mem, S->nd, g->np * sizeof(gnode));
             gcut__free(&m->mem, S->f, (size_t)m->n * sizeof(int));
             S->rc = NULL;
-            S->tr = NULL;
+            S->nd = NULL;
             S->f = NULL;
             return gcut__fail(m->err, GCUT_ENOMEM, "gcut_mrf_optimize: out of memory (recycled "
                               "grid graph of label %d; set GCUT_MRF_REUSE_FLOW to 0)", alpha);
         }
         memset(S->rc, 0, nrc * sizeof(double));
+        memset(S->nd, 0, g->np * sizeof(gnode));
         S->valid = 0;
     }
+    if (S->time > 0x3fffffff)
+        S->valid = 0; /* timestamps near overflow: start afresh */
     g->rc = S->rc;
+    g->nd = S->nd;
     *fresh = !S->valid;
     return GCUT_OK;
+}
+
+static void mark_node(gcut__gridflow *g, size_t P)
+{
+    if (!g->mark[P]) {
+        g->mark[P] = 1;
+        g->mlist[g->nm++] = (gcut_index)P;
+    }
 }
 
 gcut_status gcut__mrf_grid_expand(gcut_mrf *m, int alpha, double *t0, double *t1, double *E,
@@ -639,11 +745,12 @@ gcut_status gcut__mrf_grid_expand(gcut_mrf *m, int alpha, double *t0, double *t1
     const size_t L = (size_t)m->L, n = (size_t)m->n;
     const int potts = m->vkind == GCUT_V_POTTS;
     const int *f = m->f, *fo;
-    double *u0, *u1, *rc, F = 0, cst = 0, flow, t, dummy = 0, trunc_old = 0;
+    double *du0, *du1, *rc, F = 0, cst = 0, flow, t, dummy = 0, trunc_old = 0;
     gcut_status st;
     gcut_index x, y, z;
     size_t s, K2;
     int k, K, fresh;
+    gstate *S;
 
     (void)E;
     *accepted = 0;
@@ -655,69 +762,56 @@ gcut_status gcut__mrf_grid_expand(gcut_mrf *m, int alpha, double *t0, double *t1
     K = g->K;
     K2 = (size_t)g->K2;
     rc = g->rc;
-    u0 = g->u0;
-    u1 = g->u1;
-    fo = fresh ? NULL : g->lab[alpha].f;
-    if (g->Dt != NULL) {
-        const double *Da = g->Dt + (size_t)alpha * n;
-        if (!g->dt_ok) {
-            size_t l;
-            for (s = 0; s < n; s++)
-                for (l = 0; l < L; l++)
-                    g->Dt[l * n + s] = m->D[s * L + l];
-            for (s = 0; s < n; s++) {
-                g->fc[s] = f[s];
-                g->Dcur[s] = m->D[s * L + (size_t)f[s]];
-            }
-            g->dt_ok = 1;
-        }
+    du0 = g->du0;
+    du1 = g->du1;
+    S = g->recycle ? &g->lab[alpha] : NULL;
+    fo = fresh ? NULL : S->f;
+    if (fo != NULL) {
+        F = S->F;
+        memset(du0, 0, n * sizeof(double));
+        memset(du1, 0, n * sizeof(double));
+    }
+    /* own data terms: new into t0/t1; (old - new) into du0/du1 */
+    if (g->Dt != NULL && !g->dt_ok) {
+        size_t l;
+        for (s = 0; s < n; s++)
+            for (l = 0; l < L; l++)
+                g->Dt[l * n + s] = m->D[s * L + l];
         for (s = 0; s < n; s++) {
+            g->fc[s] = f[s];
+            g->Dcur[s] = m->D[s * L + (size_t)f[s]];
+        }
+        g->dt_ok = 1;
+    }
+    for (s = 0; s < n; s++) {
+        double da, dcur;
+        if (g->Dt != NULL) {
             if (g->fc[s] != f[s]) {
                 g->fc[s] = f[s];
                 g->Dcur[s] = g->Dt[(size_t)f[s] * n + s];
             }
-            if (f[s] == alpha) {
-                cst += Da[s];
-                t0[s] = t1[s] = 0;
-            } else {
-                t0[s] = g->Dcur[s];
-                t1[s] = Da[s];
-            }
-            if (fo != NULL) {
-                if (fo[s] == alpha) {
-                    u0[s] = u1[s] = 0;
-                } else {
-                    u0[s] = fo[s] == f[s] ? g->Dcur[s] : g->Dt[(size_t)fo[s] * n + s];
-                    u1[s] = Da[s];
-                }
-            }
+            da = g->Dt[(size_t)alpha * n + s];
+            dcur = g->Dcur[s];
+        } else {
+            da = m->D[s * L + (size_t)alpha];
+            dcur = m->D[s * L + (size_t)f[s]];
         }
-    } else {
-        for (s = 0; s < n; s++) {
-            const double *Ds = m->D + s * L;
-            if (f[s] == alpha) {
-                cst += Ds[alpha];
-                t0[s] = t1[s] = 0;
-            } else {
-                t0[s] = Ds[f[s]];
-                t1[s] = Ds[alpha];
-            }
-            if (fo != NULL) {
-                if (fo[s] == alpha) {
-                    u0[s] = u1[s] = 0;
-                } else {
-                    u0[s] = Ds[fo[s]];
-                    u1[s] = Ds[alpha];
-                }
-            }
+        if (f[s] == alpha) {
+            cst += da;
+            t0[s] = t1[s] = 0;
+        } else {
+            t0[s] = dcur;
+            t1[s] = da;
         }
-    }
-    if (fo != NULL) {
-        /* residual terminal capacities of the recycled graph */
-        const double *str = g->lab[alpha].tr;
-        for (s = 0; s < g->np; s++)
-            g->nd[s].tr = str[s];
-        F = g->lab[alpha].F;
+        if (fo != NULL && fo[s] != f[s]) {
+            double o0 = 0, o1 = 0;
+            if (fo[s] != alpha) {
+                o0 = g->Dt != NULL ? g->Dt[(size_t)fo[s] * n + s] : m->D[s * L + (size_t)fo[s]];
+                o1 = da;
+            }
+            du0[s] = o0 - t0[s];
+            du1[s] = o1 - t1[s];
+        }
     }
     for (k = 0; k < K; k++) {
         const int dx = g->goff[3 * k], dy = g->goff[3 * k + 1], dz = g->goff[3 * k + 2];
@@ -735,18 +829,35 @@ gcut_status gcut__mrf_grid_expand(gcut_mrf *m, int alpha, double *t0, double *t1
                 for (x = x0; x < x1; x++, s++, P++) {
                     size_t q = (size_t)((long)s + so), Q = (size_t)((long)P + po);
                     double w = wk == NULL ? 1.0 : wk[s], c01, c10;
-                    pair_term(m, potts, alpha, f[s], f[q], w, t0 + s, t1 + s, t0 + q, t1 + q, &cst,
-                              &c01, &c10, &m->st_trunc_move);
                     if (fo == NULL) {
+                        pair_term(m, potts, alpha, f[s], f[q], w, t0 + s, t1 + s, t0 + q, t1 + q,
+                                  &cst, &c01, &c10, &m->st_trunc_move);
                         rc[P * K2 + (size_t)k] = c01;
                         rc[Q * K2 + (size_t)(k + K)] = c10;
+                    } else if (fo[s] == f[s] && fo[q] == f[q]) {
+                        /* unchanged pair: same term as in the recycled graph */
+                        pair_term(m, potts, alpha, f[s], f[q], w, t0 + s, t1 + s, t0 + q, t1 + q,
+                                  &cst, &c01, &c10, &m->st_trunc_move);
                     } else {
-                        double o01, o10;
-                        pair_term(m, potts, alpha, fo[s], fo[q], w, u0 + s, u1 + s, u0 + q, u1 + q,
-                                  &dummy, &o01, &o10, &trunc_old);
-                        if (o01 != c01 || o10 != c10)
+                        double a0s = 0, a1s = 0, a0q = 0, a1q = 0, o01, o10;
+                        pair_term(m, potts, alpha, f[s], f[q], w, &a0s, &a1s, &a0q, &a1q, &cst,
+                                  &c01, &c10, &m->st_trunc_move);
+                        t0[s] += a0s;
+                        t1[s] += a1s;
+                        t0[q] += a0q;
+                        t1[q] += a1q;
+                        du0[s] -= a0s;
+                        du1[s] -= a1s;
+                        du0[q] -= a0q;
+                        du1[q] -= a1q;
+                        pair_term(m, potts, alpha, fo[s], fo[q], w, du0 + s, du1 + s, du0 + q,
+                                  du1 + q, &dummy, &o01, &o10, &trunc_old);
+                        if (o01 != c01 || o10 != c10) {
                             e_update(&rc[P * K2 + (size_t)k], &rc[Q * K2 + (size_t)(k + K)],
                                      c01 - o01, c10 - o10, &g->nd[P].tr, &g->nd[Q].tr, &F);
+                            mark_node(g, P);
+                            mark_node(g, Q);
+                        }
                     }
                 }
             }
@@ -764,22 +875,28 @@ gcut_status gcut__mrf_grid_expand(gcut_mrf *m, int alpha, double *t0, double *t1
                 }
                 if (fo == NULL) {
                     g->nd[P].tr = c;
-                } else {
-                    double co = fo[s] != alpha ? u1[s] - u0[s] : 0;
-                    if (co != c)
+                } else if (du0[s] != 0 || du1[s] != 0 || fo[s] != f[s]) {
+                    double co = fo[s] != alpha ? (t1[s] + du1[s]) - (t0[s] + du0[s]) : 0;
+                    if (co != c) {
                         t_update(&g->nd[P].tr, (c > 0 ? c : 0) - (co > 0 ? co : 0),
                                  (c < 0 ? -c : 0) - (co < 0 ? -co : 0), &F);
+                        mark_node(g, P);
+                    }
                 }
             }
         }
     t = gcut__seconds();
-    flow = bk_maxflow(g, F);
+    if (fo == NULL) {
+        int tm = 0;
+        flow = bk_maxflow(g, 0, 0, &tm);
+        if (S != NULL)
+            S->time = tm;
+    } else {
+        flow = bk_maxflow(g, F, 1, &S->time);
+    }
     m->st_mfsec += gcut__seconds() - t;
     m->grid_e_new = cst + flow;
-    if (g->recycle) {
-        gstate *S = &g->lab[alpha];
-        for (s = 0; s < g->np; s++)
-            S->tr[s] = g->nd[s].tr;
+    if (S != NULL) {
         memcpy(S->f, f, n * sizeof(int));
         S->F = flow;
         S->valid = 1;
