@@ -1,9 +1,10 @@
 /*
  * dsl_speed_ref.c -- hand-written C reference for the DSL speed target (issue 4,
- * item 3): the stereo-potts costs (Birchfield-Tomasi with 4-neighbour intervals,
- * averaged over R,G,B and truncated; contrast-sensitive Potts weights 3*lambda if
- * max_c |I_p - I_q| < contrast else lambda), computed directly, and the same costs
- * through energies/stereo-potts.gce (gcut_spec_build), timed side by side.
+ * item 3): the stereo-potts costs (Birchfield-Tomasi with left/right half-sample
+ * intervals per channel, averaged over R,G,B and truncated; contrast-sensitive
+ * Potts weights 3*lambda if mean_c |I_p - I_q| < contrast else lambda), computed
+ * directly, and the same costs through energies/stereo-potts.gce (bind + build),
+ * timed side by side.
  *
  *   dsl_speed_ref LEFT.ppm RIGHT.ppm LABELS SPEC [REPS]
  *
@@ -60,6 +61,9 @@ static float *read_ppm(const char *path, int *w, int *h)
 }
 
 /* ---- the reference --------------------------------------------------------------- */
+/* four = 0: BT98 intervals (left/right half-way samples), as stereo-potts.gce uses */
+static const int four = 0;
+
 static void intervals(const float *I, int W, int H, float *lo, float *hi)
 {
     int x, y, c;
@@ -70,8 +74,8 @@ static void intervals(const float *I, int W, int H, float *lo, float *hi)
                 float v = I[p], mn = v, mx = v, m;
                 if (x > 0) { m = 0.5f * (v + I[p - 3]); if (m < mn) mn = m; if (m > mx) mx = m; }
                 if (x + 1 < W) { m = 0.5f * (v + I[p + 3]); if (m < mn) mn = m; if (m > mx) mx = m; }
-                if (y > 0) { m = 0.5f * (v + I[p - (size_t)W * 3]); if (m < mn) mn = m; if (m > mx) mx = m; }
-                if (y + 1 < H) { m = 0.5f * (v + I[p + (size_t)W * 3]); if (m < mn) mn = m; if (m > mx) mx = m; }
+                if (four && y > 0) { m = 0.5f * (v + I[p - (size_t)W * 3]); if (m < mn) mn = m; if (m > mx) mx = m; }
+                if (four && y + 1 < H) { m = 0.5f * (v + I[p + (size_t)W * 3]); if (m < mn) mn = m; if (m > mx) mx = m; }
                 lo[p] = mn; hi[p] = mx;
             }
 }
@@ -109,14 +113,14 @@ static void reference(const float *A, const float *B, int W, int H, int L, float
             }
             for (d = 0; d < 2; d++) {
                 int qx = x + (d == 0), qy = y + (d == 1);
-                float mx = 0;
+                float sum = 0;
                 if (qx >= W || qy >= H) { w[d * np + p] = 0; continue; }
                 for (c = 0; c < 3; c++) {
                     float t = A[p * 3 + c] - A[((size_t)qy * W + qx) * 3 + c];
-                    if (t < 0) t = -t;
-                    if (t > mx) mx = t;
+                    sum += t < 0 ? -t : t;
                 }
-                w[d * np + p] = mx < contrast ? 3 * lambda : lambda;
+                sum *= 1.0f / 3.0f;
+                w[d * np + p] = sum < contrast ? 3 * lambda : lambda;
             }
         }
     free(alo); free(ahi); free(blo); free(bhi);
@@ -189,14 +193,14 @@ static void reference_tuned(const float *A, const float *B, int W, int H, int L,
             size_t p = (size_t)y * W + x;
             for (d = 0; d < 2; d++) {
                 int qx = x + (d == 0), qy = y + (d == 1);
-                float mx = 0;
+                float sum = 0;
                 if (qx >= W || qy >= H) { w[d * np + p] = 0; continue; }
                 for (c = 0; c < 3; c++) {
                     float t = A[p * 3 + c] - A[((size_t)qy * W + qx) * 3 + c];
-                    if (t < 0) t = -t;
-                    if (t > mx) mx = t;
+                    sum += t < 0 ? -t : t;
                 }
-                w[d * np + p] = mx < contrast ? 3 * lambda : lambda;
+                sum *= 1.0f / 3.0f;
+                w[d * np + p] = sum < contrast ? 3 * lambda : lambda;
             }
         }
     }
