@@ -132,7 +132,8 @@ typedef struct view_job {
     gcut_graph *g;
     gcut_graph v;
     gcut_index lo, hi;
-    const gcut_index *saved_first, *saved_aux;
+    gcut_index *saved_first, *saved_aux;
+    unsigned char *bnd;    /* bnd[i] = 1: node i has an arc to the other block */
     double flow;
     gcut_status st;
 } view_job;
@@ -147,13 +148,21 @@ static void *view_run(void *arg)
     /* 1. intra-block arc lists; nodes start as in a fresh solve, queued as changed */
     for (i = lo; i < hi; i++) {
         gcut__node *p = &nodes[i];
+        gcut_index nx;
+        a = p->first;
+        jb->saved_first[i] = a;
         link = &p->first;
-        for (a = jb->saved_first[i]; a != GCUT__NONE; a = jb->saved_aux[a]) {
+        while (a != GCUT__NONE) {
             gcut_index h = arcs[a].head;
+            nx = arcs[a].aux;
+            jb->saved_aux[a] = nx;
             if (h >= lo && h < hi) {
                 *link = a;
                 link = &arcs[a].aux;
+            } else {
+                jb->bnd[i] = 1;
             }
+            a = nx;
         }
         *link = GCUT__NONE;
         p->next = GCUT__NONE;
@@ -174,7 +183,17 @@ static void *view_run(void *arg)
         }
     }
     /* 2. solve (the re-solve entry only visits the queued nodes) */
+#ifdef GCUT_OPT_TIMING
+    struct timespec c0, c1, c2;
+    double wa = gcut__opt_now();
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+#endif
     jb->st = gcut__maxflow_bk(v, GCUT_REUSE_TREES, &jb->flow);
+#ifdef GCUT_OPT_TIMING
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+    fprintf(stderr, "view %ld: bk wall %.3f cpu %.3f\n", (long)lo, gcut__opt_now() - wa, (c1.tv_sec - c0.tv_sec) + 1e-9 * (c1.tv_nsec - c0.tv_nsec));
+    (void)c2;
+#endif
     /* 3. exact depths (see exact_depths) and timestamps 0 */
     if (jb->st == GCUT_OK) {
         stack = v->orph;
@@ -206,18 +225,20 @@ static gcut_status parallel_inplace(gcut_graph *g, gcut_index h, double *flow)
 {
     view_job jb[2];
     pthread_t th;
-    gcut_index n = g->n_nodes, m = 2 * g->n_edges, i, a, *saved_first = NULL, *saved_aux = NULL;
+    gcut_index n = g->n_nodes, m = 2 * g->n_edges, i, *saved_first = NULL, *saved_aux = NULL;
+    unsigned char *bnd = NULL;
     gcut_status st;
     int b, started = 0;
     st = gcut__opt_alloc(g, (void **)&saved_first, (size_t)n, sizeof(gcut_index), "maxflow (threads)");
     if (st != GCUT_OK) return st;
     st = gcut__opt_alloc(g, (void **)&saved_aux, (size_t)m, sizeof(gcut_index), "maxflow (threads)");
+    if (st == GCUT_OK) st = gcut__opt_alloc(g, (void **)&bnd, (size_t)n, 1, "maxflow (threads)");
     if (st != GCUT_OK) {
+        gcut__opt_free(g, saved_aux, (size_t)m, sizeof(gcut_index));
         gcut__opt_free(g, saved_first, (size_t)n, sizeof(gcut_index));
         return st;
     }
-    for (i = 0; i < n; i++) saved_first[i] = g->nodes[i].first;
-    for (a = 0; a < m; a++) saved_aux[a] = g->arcs[a].aux;
+    memset(bnd, 0, (size_t)n);
     for (b = 0; b < 2; b++) {
         view_job *j = &jb[b];
         j->g = g;
@@ -226,6 +247,7 @@ static gcut_status parallel_inplace(gcut_graph *g, gcut_index h, double *flow)
         j->hi = b == 0 ? h : n;
         j->saved_first = saved_first;
         j->saved_aux = saved_aux;
+        j->bnd = bnd;
         j->flow = 0;
         j->st = GCUT_OK;
         j->v.n_nodes = b == 0 ? h : n;
@@ -238,12 +260,22 @@ static gcut_status parallel_inplace(gcut_graph *g, gcut_index h, double *flow)
         j->v.solved = 1;
         j->v.errmsg[0] = '\0';
     }
+#ifdef GCUT_OPT_TIMING
+    double t_a = gcut__opt_now();
+#endif
     if (pthread_create(&th, NULL, view_run, &jb[1]) == 0) started = 1;
     view_run(&jb[0]);
+#ifdef GCUT_OPT_TIMING
+    fprintf(stderr, "inplace: block 0 done %.3f\n", gcut__opt_now() - t_a);
+#endif
     if (started) pthread_join(th, NULL);
     else view_run(&jb[1]);
+#ifdef GCUT_OPT_TIMING
+    fprintf(stderr, "inplace: both done %.3f flows %g %g\n", gcut__opt_now() - t_a, jb[0].flow, jb[1].flow);
+#endif
     gcut__opt_free(g, saved_aux, (size_t)m, sizeof(gcut_index));
     gcut__opt_free(g, saved_first, (size_t)n, sizeof(gcut_index));
+    (void)m;
     /* both blocks' augmentations happened in g: the cut identity needs their flow */
     g->flow += jb[0].flow + jb[1].flow;
     for (b = 0; b < 2; b++)
@@ -253,6 +285,7 @@ static gcut_status parallel_inplace(gcut_graph *g, gcut_index h, double *flow)
             g->q1_first = g->q1_last = g->q2_first = g->q2_last = GCUT__NONE;
             for (i = 0; i < n; i++) { g->nodes[i].next = GCUT__NONE; g->nodes[i].changed = 0; }
             g->n_changed = 0;
+            gcut__opt_free(g, bnd, (size_t)n, 1);
             return jb[b].st;
         }
     g->q1_first = g->q1_last = g->q2_first = g->q2_last = GCUT__NONE;
@@ -260,20 +293,20 @@ static gcut_status parallel_inplace(gcut_graph *g, gcut_index h, double *flow)
     g->time = 0;
     g->solved = 1;
     g->ever_solved = 1;
-    for (a = 0; a < m; a++) {
-        gcut_index sa = GCUT__SISTER(g->arcs, a), u, v;
-        if (a > sa) continue;
-        u = g->arcs[a].head;
-        v = g->arcs[sa].head;
-        if ((u < h) != (v < h)) {
-            mark(g, u);
-            mark(g, v);
-        }
-    }
+    for (i = 0; i < n; i++)
+        if (bnd[i]) mark(g, i);
+    gcut__opt_free(g, bnd, (size_t)n, 1);
 #ifdef GCUT_OPT_DEBUG
     if (gcut__graph_check(g) != 0) return GCUT_EINVAL;
 #endif
+#ifdef GCUT_OPT_TIMING
+    fprintf(stderr, "inplace: merge start %.3f (%ld marked)\n", gcut__opt_now() - t_a, (long)g->n_changed);
+    st = gcut_graph_maxflow(g, GCUT_REUSE_TREES, flow);
+    fprintf(stderr, "inplace: merge done %.3f\n", gcut__opt_now() - t_a);
+    return st;
+#else
     return gcut_graph_maxflow(g, GCUT_REUSE_TREES, flow);
+#endif
 }
 #endif
 
