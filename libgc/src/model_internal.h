@@ -25,6 +25,7 @@ struct gcut_scene {
     /* interacting view pairs and their costs: cost[(k*D + l)*N + p] for pixel p
      * of view pv[k][0]; < 0 where the partner is out of the image */
     int npairs, pairs_mode;    /* pairs_mode the cost table was built for, -1 none */
+    double cost_trunc;         /* truncation it was built with */
     int (*pv)[2];
     float *cost;
     size_t cost_bytes;
@@ -48,8 +49,9 @@ struct gcut_scene {
 
 /* partner column offset of views i -> j at label l */
 int gcut__scene_delta(const gcut_scene *s, int i, int j, int l);
-/* ensure the cost table for the pair mode (0: the single pair (0,1)) */
-gcut_status gcut__scene_costs(gcut_scene *s, int pairs_mode);
+/* ensure the cost table for the pair mode (0: the single pair (0,1)); the BT
+ * truncation is GCUT_SCENE_TRUNC or, when unset, default_trunc */
+gcut_status gcut__scene_costs(gcut_scene *s, int pairs_mode, double default_trunc);
 /* K heuristic and lambda from the options (pair 0 of the table) */
 void gcut__scene_params(gcut_scene *s, double default_thresh);
 /* intensity change between pixels a and b of view v: max over bands */

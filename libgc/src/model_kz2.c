@@ -177,7 +177,7 @@ gcut_status gcut_scene_kz2(gcut_scene *s, int *disp, unsigned char *occluded, do
     if (s->nv != 2) return kfail(s, GCUT_EINVAL, "kz2: algorithm II needs exactly 2 views (have %d)", s->nv);
     t0 = gcut__seconds();
     s->st_moves = s->st_maxflow = 0;
-    if ((rc = gcut__scene_costs(s, GCUT_PAIRS_ADJACENT)) != GCUT_OK) return rc;
+    if ((rc = gcut__scene_costs(s, GCUT_PAIRS_ADJACENT, 10.0)) != GCUT_OK) return rc;
     gcut__scene_params(s, 8.0);
     if ((rc = gcut__scene_order(s)) != GCUT_OK) return rc;
     if ((rc = gcut__scene_sim(s)) != GCUT_OK) return rc;

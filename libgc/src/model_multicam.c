@@ -236,7 +236,7 @@ gcut_status gcut_scene_multicam(gcut_scene *s, int *labels, double *energy)
     t0 = gcut__seconds();
     NT = (long)s->nv * s->N;
     s->st_moves = s->st_maxflow = 0;
-    if ((rc = gcut__scene_costs(s, s->opt_pairs < 0 ? GCUT_PAIRS_ADJACENT : (int)s->opt_pairs)) != GCUT_OK)
+    if ((rc = gcut__scene_costs(s, s->opt_pairs < 0 ? GCUT_PAIRS_ADJACENT : (int)s->opt_pairs, 30.0)) != GCUT_OK)
         return rc;
     gcut__scene_params(s, 5.0);
     if ((rc = gcut__scene_order(s)) != GCUT_OK) return rc;

@@ -203,14 +203,14 @@ static float bt(const gcut_scene *s, int i, long p, int j, long q, double power,
     return (float)v;
 }
 
-gcut_status gcut__scene_costs(gcut_scene *s, int mode)
+gcut_status gcut__scene_costs(gcut_scene *s, int mode, double default_trunc)
 {
     int k, i, j, l, np;
     long p;
     size_t nb;
     double power = s->opt_power < 0 ? 2 : s->opt_power;
-    double trunc = s->opt_trunc < 0 ? 30 : s->opt_trunc;
-    if (s->pairs_mode == mode && s->cost != NULL) return GCUT_OK;
+    double trunc = s->opt_trunc < 0 ? default_trunc : s->opt_trunc;
+    if (s->pairs_mode == mode && s->cost != NULL && s->cost_trunc == trunc) return GCUT_OK;
     if (s->pv == NULL) {
         s->pv = (int (*)[2])gcut__alloc(&s->mem, sizeof(int[2]) * (size_t)(s->nv * (s->nv - 1) / 2));
         if (s->pv == NULL) return sfail(s, GCUT_ENOMEM, "scene: out of memory");
@@ -244,6 +244,7 @@ gcut_status gcut__scene_costs(gcut_scene *s, int mode)
         }
     }
     s->pairs_mode = mode;
+    s->cost_trunc = trunc;
     return GCUT_OK;
 }
 

@@ -206,7 +206,7 @@ static void test_costs(void)
         s = make_scene(&d);
         CHECK(s != NULL, "create");
         if (!s) { free_images(&d); continue; }
-        CHECK(gcut__scene_costs(s, GCUT_PAIRS_ADJACENT) == GCUT_OK, "costs");
+        CHECK(gcut__scene_costs(s, GCUT_PAIRS_ADJACENT, 30) == GCUT_OK, "costs");
         N = (long)d.W * d.H;
         for (l = 0; l < d.D; l++)
             for (p = 0; p < N; p++) {
@@ -238,7 +238,7 @@ static void test_kz2_moves(int count)
         N = (long)d.W * d.H;
         s = make_scene(&d);
         CHECK(s != NULL, "create");
-        gcut__scene_costs(s, GCUT_PAIRS_ADJACENT);
+        gcut__scene_costs(s, GCUT_PAIRS_ADJACENT, 30);
         if (irand(0, 1)) gcut_scene_set_option(s, GCUT_SCENE_K, irand(0, 40));
         if (irand(0, 1)) gcut_scene_set_option(s, GCUT_SCENE_LAMBDA, irand(0, 10));
         gcut__scene_params(s, 8.0);
@@ -322,7 +322,7 @@ static void test_mc_moves(int count)
         NT = (long)d.nv * d.W * d.H;
         s = make_scene(&d);
         CHECK(s != NULL, "create");
-        gcut__scene_costs(s, mode);
+        gcut__scene_costs(s, mode, 30);
         if (irand(0, 1)) gcut_scene_set_option(s, GCUT_SCENE_K, irand(0, 40));
         if (irand(0, 1)) gcut_scene_set_option(s, GCUT_SCENE_LAMBDA, irand(0, 10));
         gcut__scene_params(s, 5.0);
