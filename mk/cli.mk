@@ -99,3 +99,23 @@ fuzz-nifti:
 	clang++ $(FUZZ_CAM_FLAGS) -O1 -fsanitize=fuzzer,address,undefined -o $(BUILD)/fuzz/fuzz_nifti/fuzz_nifti $(FUZZ_NII_SRC) -lz
 	cp -r tests/fuzz/corpus/fuzz_nifti/. $(BUILD)/fuzz/fuzz_nifti/corpus/
 	$(BUILD)/fuzz/fuzz_nifti/fuzz_nifti -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -rss_limit_mb=2048 $(BUILD)/fuzz/fuzz_nifti/corpus
+
+# ---- the CLI itself under ASan+UBSan (make check-sanitize) ---------------------------
+# A sanitized build of gcut (libgcut linked as built) runs the I/O, camera, error
+# and small max-flow tests; leaks are errors.
+CLI_SAN_BIN := $(BUILD)/san/bin/gcut
+CLI_SAN_OBJ := $(CLI_SRC:frontends/cli/%.cpp=$(BUILD)/san/obj/cli/%.o)
+$(BUILD)/san/obj/cli/%.o: frontends/cli/%.cpp $(CORE_HDR) $(CLI_STAMP)
+	@mkdir -p $(@D)
+	$(CXX) $(filter-out -O3,$(CLI_CXXFLAGS)) -O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+	    -fno-omit-frame-pointer -MMD -MP -c $< -o $@
+-include $(CLI_SAN_OBJ:.o=.d)
+$(CLI_SAN_BIN): $(CLI_SAN_OBJ) $(LIB_A)
+	@mkdir -p $(@D)
+	$(CXX) -fsanitize=address,undefined -o $@ $(CLI_SAN_OBJ) $(LIB_A) $(OPT_LIBS) $(CLI_LIBS) -lpthread -lm
+.PHONY: sanitize-cli
+sanitize-cli: $(CLI_SAN_BIN)
+	@GCUT=$(abspath $(CLI_SAN_BIN)) ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
+	    $(PYTHON) -m pytest -q -p no:cacheprovider tests/cli/test_image_io.py tests/cli/test_cameras.py \
+	    tests/cli/test_maxflow.py tests/cli/test_roy.py tests/cli/test_run.py -k "not random_flow" && echo "sanitize-cli: passed"
+SANITIZE_TARGETS += sanitize-cli
