@@ -347,6 +347,7 @@ gcut_status gcut_dimacs_parse(gcut_graph **out, const char *text, size_t len, co
     }
     st = flush(g, &pe, &p);
     if (st != GCUT_OK) goto done;
+    gcut__graph_shrink(g);
     g->dimacs_n = N;
     g->dimacs_s = s_id;
     g->dimacs_t = t_id;

@@ -395,6 +395,22 @@ static gcut_status unfinalize(gcut_graph *g, gcut_index new_cap, const char *wha
     return GCUT_OK;
 }
 
+void gcut__graph_shrink(gcut_graph *g)
+{
+    gcut_index m = 2 * g->n_edges;
+    void *q;
+    if (g->arcs != NULL && m > 0 && m < g->arc_cap) {
+        q = gcut__realloc(&g->mem, g->arcs, (size_t)g->arc_cap * sizeof(gcut__arc),
+                          (size_t)m * sizeof(gcut__arc));
+        if (q != NULL) { g->arcs = (gcut__arc *)q; g->arc_cap = m; }
+    }
+    if (g->ecap != NULL && g->n_edges > 0 && g->n_edges < g->ecap_cap) {
+        q = gcut__realloc(&g->mem, g->ecap, (size_t)g->ecap_cap * sizeof(double),
+                          (size_t)g->n_edges * sizeof(double));
+        if (q != NULL) { g->ecap = (double *)q; g->ecap_cap = g->n_edges; }
+    }
+}
+
 gcut_status gcut__graph_solver_buffers(gcut_graph *g)
 {
     return grow_array(g, (void **)&g->orph, &g->orph_cap, g->n_nodes > 0 ? g->n_nodes : 1,

@@ -95,7 +95,9 @@ struct gcut_graph {
     gcut_index ecap_cap;
     gcut_index *edge_pos;/* CSR form only: see above; NULL or stale in EDGE form  */
     gcut_index edge_pos_cap;
-    int csr;             /* storage form                                         */
+    int csr;             /* -DGCUT_ARCS_CSR builds: 1 in CSR form (solver-ready).
+                            Default layout: unused by the core (0); the optional
+                            modules set it on their temporary graphs            */
 
     /* solver state */
     gcut_index *orph;    /* orphan buffer, orph_cap >= n_nodes entries            */
@@ -104,10 +106,11 @@ struct gcut_graph {
     int time;            /* TIME counter of the marking heuristic                */
     int time_limit;      /* renormalise TS when time reaches this (tests lower it) */
     double flow;         /* see the cut identity above                           */
-    int solved;          /* trees are valid (last maxflow completed)             */
+    int solved;          /* trees are valid (last maxflow completed); then all
+                            next == GCUT__NONE except the changed nodes in Q2   */
     int ever_solved;     /* a maxflow has completed once: negative t-deltas allowed */
     int inf_flow;        /* a node got infinite source and sink capacity         */
-    gcut_index n_changed;
+    gcut_index n_changed; /* nodes marked since the last solve (statistics)     */
 
     /* exactness of integer-valued inputs (GCUT_EXACT_LIMIT) */
     int all_int;         /* every capacity given so far is integer-valued (or inf) */
@@ -125,14 +128,17 @@ struct gcut_graph {
     long n_aug, n_orphans;
 };
 
-/* Bring the arcs into CSR form (no-op if already).  GCUT_ENOMEM/GCUT_ELIMIT with
- * the graph unchanged on failure. */
+/* Make the arcs solver-ready: CSR form in -DGCUT_ARCS_CSR builds (no-op if
+ * already), nothing in the default layout.  GCUT_ENOMEM/GCUT_ELIMIT with the
+ * graph unchanged on failure. */
 gcut_status gcut__graph_finalize(gcut_graph *g);
+/* Release unused arc/capacity reserve (best effort; the graph is unchanged). */
+void gcut__graph_shrink(gcut_graph *g);
 /* Ensure the solver buffers (orph) fit n_nodes. */
 gcut_status gcut__graph_solver_buffers(gcut_graph *g);
 
-/* The Boykov-Kolmogorov max-flow (maxflow_bk.c).  Requires CSR form and solver
- * buffers.  flags: 0 or GCUT_REUSE_TREES (only honoured when g->solved).  On
+/* The Boykov-Kolmogorov max-flow (maxflow_bk.c).  Requires gcut__graph_finalize
+ * and gcut__graph_solver_buffers to have succeeded.  flags: 0 or GCUT_REUSE_TREES (only honoured when g->solved).  On
  * GCUT_OK sets g->flow, g->solved = g->ever_solved = 1 and *flow. */
 gcut_status gcut__maxflow_bk(gcut_graph *g, int flags, double *flow);
 
