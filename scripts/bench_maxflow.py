@@ -191,6 +191,7 @@ def main():
     pre = ["taskset", "-c", a.taskset] if a.taskset else []
 
     rows = []
+    cpu_res = {}
     for name in names:
         path = gen_graphs.generate(name, a.out, a.data)
         info = open(os.path.join(a.out, name + ".ok")).read().split("\n")[0]
@@ -215,16 +216,21 @@ def main():
             else:
                 cmd = command(col, path, [])
             times = []
+            cpus = []
             for _ in range(repeat):
                 kv, why = run_once(pre + cmd, a.timeout)
                 if kv is None:
                     notes[col] = why
                     break
                 times.append(float(kv["seconds"]))
+                if "cpu_seconds" in kv:
+                    cpus.append(float(kv["cpu_seconds"]))
                 flows[col] = fmt_flow(kv["flow"])
                 others[col] = kv
             if times and col not in notes:
                 res[col] = (statistics.median(times), min(times), max(times))
+                if len(cpus) == len(times):
+                    cpu_res.setdefault(name, {})[col] = statistics.median(cpus)
             print("  %s %s: %s" % (name, col, ("%.3fs" % res[col][0]) if col in res else notes.get(col)),
                   file=sys.stderr, flush=True)
         rows.append((name, info, res, notes, flows, others))
@@ -277,6 +283,27 @@ def main():
     if spread:
         print("Noise: median (max-min)/median over runs = %.0f%%, worst %.0f%% (other jobs share the 2 cores)."
               % (100 * statistics.median(spread), 100 * max(spread)))
+    # CPU-time table: robust to other jobs on the machine, but a two-thread solve sums
+    # both threads here (its speedup only shows in the wall-clock table above)
+    ccols = [c for c in cols if any(c in cpu_res.get(r[0], {}) for r in rows)]
+    if ccols:
+        base_c = "gcut_serial" if "gcut_serial" in ccols else None
+        cratio = [(b, pc) for b in ([base_c] if base_c else []) for pc in ccols
+                  if pc in ("pymaxflow", "boost_bk")]
+        cratio += [(oc, base_c) for oc in ccols if base_c and oc in OPT_MODES and
+                   oc not in ("gcut_serial", "gcut_t2")]
+        print()
+        print("CPU seconds of the max-flow call (same runs, median):")
+        print()
+        hdr2 = ["graph"] + ccols + ["%s/%s" % (pc, gc) for gc, pc in cratio]
+        print("| " + " | ".join(hdr2) + " |")
+        print("|" + "|".join(["---"] * len(hdr2)) + "|")
+        for r in rows:
+            cr = cpu_res.get(r[0], {})
+            cells = [r[0]] + [("%.3f" % cr[c]) if c in cr else "-" for c in ccols]
+            for gc, pc in cratio:
+                cells.append("%.2f×" % (cr[pc] / cr[gc]) if gc in cr and pc in cr and cr[gc] > 0 else "-")
+            print("| " + " | ".join(cells) + " |")
     # ordering time inside the ordered columns' seconds
     for name, info, res, notes, flows, others in rows:
         parts = ["%s %s s" % (c, kv["order_seconds"]) for c, kv in others.items()

@@ -8,6 +8,7 @@
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
 #include <boost/graph/push_relabel_max_flow.hpp>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -86,6 +87,7 @@ int main(int argc, char **argv) {
     std::vector<long>().swap(au); std::vector<long>().swap(av); std::vector<long>().swap(ac);
     std::printf("loaded\n"); std::fflush(stdout);
     auto t0 = std::chrono::steady_clock::now();
+    std::clock_t c0 = std::clock();
     long flow;
     if (bk)
         flow = boykov_kolmogorov_max_flow(g, get(&EProp::cap, g), get(&EProp::res, g),
@@ -96,6 +98,7 @@ int main(int argc, char **argv) {
         flow = push_relabel_max_flow(g, s, t, get(&EProp::cap, g), get(&EProp::res, g),
                                      get(&EProp::rev, g), get(vertex_index, g));
     double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("flow=%ld seconds=%.6f\n", flow, sec);
+    double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+    std::printf("flow=%ld seconds=%.6f cpu_seconds=%.6f\n", flow, sec, cpu);
     return 0;
 }

@@ -5,7 +5,7 @@
 
 GRAPH.npz is written by scripts/gen_graphs.py next to GRAPH.max from the same arrays.  The graph
 is built from arrays (bulk calls) before the clock starts; "loaded" is printed then, and the
-last line is "flow=<v> seconds=<max-flow time only>".
+last line is "flow=<v> seconds=<max-flow wall time> cpu_seconds=<its CPU time>".
 """
 import ctypes
 import os
@@ -29,9 +29,9 @@ def run_pymaxflow(g):
     gr.add_edges(eu, ev, ec, er)
     gr.add_grid_tedges(np.asarray(ids), ts, tt)
     print("loaded", flush=True)
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     flow = gr.maxflow()
-    return flow, time.perf_counter() - t0
+    return flow, time.perf_counter() - t0, time.process_time() - c0
 
 
 def _arc_list(g):
@@ -52,12 +52,12 @@ def run_ortools(g):
     smf = max_flow.SimpleMaxFlow()
     smf.add_arcs_with_capacity(tails, heads, caps)
     print("loaded", flush=True)
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     st = smf.solve(n, n + 1)
-    dt = time.perf_counter() - t0
+    dt, dc = time.perf_counter() - t0, time.process_time() - c0
     if st != smf.OPTIMAL:
         raise SystemExit("ortools: status %d" % st)
-    return smf.optimal_flow(), dt
+    return smf.optimal_flow(), dt, dc
 
 
 def run_pseudoflow(g):
@@ -87,24 +87,24 @@ def run_pseudoflow(g):
                               ctypes.POINTER(ctypes.POINTER(ctypes.c_double)), ctypes.c_int * 5,
                               ctypes.c_double * 3]
     print("loaded", flush=True)
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     lib.hpf_solve(n + 2, tails.size, src, snk, m.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
                   lam, 0, ctypes.byref(nbp), ctypes.byref(cuts), ctypes.byref(bps), stats, times)
-    dt = time.perf_counter() - t0
+    dt, dc = time.perf_counter() - t0, time.process_time() - c0
     # cuts[k] = 1 if node k is on the source side (for the single breakpoint)
     side = np.ctypeslib.as_array(cuts, shape=(n + 2,)).copy()
     lib.libfree(bps)
     lib.libfree(cuts)
     flow = int(caps[(side[t2] == 1) & (side[h2] == 0)].sum())
-    return flow, dt
+    return flow, dt, dc
 
 
 def main():
     which, path = sys.argv[1], sys.argv[2]
     g = load(path)
     fn = {"pymaxflow": run_pymaxflow, "ortools": run_ortools, "pseudoflow": run_pseudoflow}[which]
-    flow, dt = fn(g)
-    print("flow=%d seconds=%.6f" % (int(round(flow)), dt), flush=True)
+    flow, dt, dc = fn(g)
+    print("flow=%d seconds=%.6f cpu_seconds=%.6f" % (int(round(flow)), dt, dc), flush=True)
 
 
 if __name__ == "__main__":

@@ -5,13 +5,21 @@
  *   bench_opt FILE.max serial|bfs|amd|metis|auto|threads2
  *
  * Prints "loaded" once the graph is built, then
- *   flow=<v> seconds=<ordering + solve> order_seconds=<ordering part> solve_seconds=<s>
+ *   flow=<v> seconds=<ordering + solve, wall> order_seconds=<ordering part> ...
+ *   cpu_seconds=<process CPU time of the call: all threads>
  */
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
 #include "gcut.h"
 #include "gcut_opt.h"
+
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static double now(void)
 {
@@ -26,7 +34,7 @@ int main(int argc, char **argv)
     char err[512];
     gcut_status st;
     gcut_solve_info info;
-    double flow = 0, t0, t1;
+    double flow = 0, t0, t1, c0, c1;
     const char *mode;
     if (argc != 3) {
         fprintf(stderr, "usage: bench_opt FILE.max serial|bfs|amd|metis|auto|threads2\n");
@@ -53,16 +61,18 @@ int main(int argc, char **argv)
         return 2;
     }
     t0 = now();
+    c0 = cpu_now();
     if (strcmp(mode, "serial") == 0) st = gcut_graph_maxflow(g, 0, &flow);
     else st = gcut_graph_maxflow_opt(g, 0, &flow, &info);
     t1 = now();
+    c1 = cpu_now();
     if (st != GCUT_OK) {
         fprintf(stderr, "bench_opt: %s\n", gcut_graph_errmsg(g));
         gcut_graph_free(g);
         return 1;
     }
-    printf("flow=%.17g seconds=%.6f order_seconds=%.6f threads=%d order=%d\n", flow, t1 - t0,
-           info.order_seconds, info.threads_used, info.order_used);
+    printf("flow=%.17g seconds=%.6f order_seconds=%.6f threads=%d order=%d cpu_seconds=%.6f\n",
+           flow, t1 - t0, info.order_seconds, info.threads_used, info.order_used, c1 - c0);
     gcut_graph_free(g);
     return 0;
 }
