@@ -22,7 +22,7 @@ import common as C
 
 
 def gcut_run_available(spec):
-    gcut = os.path.join(C.BUILD, "bin", "gcut")
+    gcut = os.path.join(os.environ.get("STREAM_BIN", os.path.join(C.BUILD, "bin")), "gcut")
     if not os.path.exists(gcut):
         return None
     p = subprocess.run([gcut, "run", "--help"], capture_output=True, text=True)
@@ -47,7 +47,10 @@ def oracle(spec, indir, outdir, sets, engine):
             for s in sets:
                 cmd += ["--set", s]
         else:
-            cmd = [os.path.join(C.BUILD, "tests", "stream_direct"), spec, O, L, R]
+            direct = os.path.join(os.environ.get("STREAM_BIN", ""), "stream_direct")
+            if not os.path.exists(direct):
+                direct = os.path.join(C.BUILD, "tests", "stream_direct")
+            cmd = [direct, spec, O, L, R]
             for s in sets:
                 cmd += ["--set", s]
         p = subprocess.run(cmd, capture_output=True, text=True)

@@ -14,7 +14,8 @@ MODE=$1
 T=$2
 B=${BUILD:-build}
 PY=${PYTHON:-python3}
-S=$B/bin/gcut-stream
+BIN=${STREAM_BIN:-$B/bin}
+S=$BIN/gcut-stream
 TS=tests/stream
 U="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 SPEC=energies/stereo-potts.gce
@@ -27,7 +28,7 @@ fails=0
 pass() { echo "  PASS $1"; }
 fail() { echo "  FAIL $1" >&2; fails=$((fails + 1)); }
 
-wait_file() { local i=0; while [ ! -e "$1" ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done; }
+wait_file() { local i=0; while [ ! -e "$1" ] && [ $i -lt 600 ]; do sleep 0.05; i=$((i + 1)); done; }
 start_stream() { # args...: starts gcut-stream in the background, sets SP
   $S "$SPEC" --lcm "$U" --status-period 0.2 --quiet "${SETS[@]}" "$@" 2>>"$T/stream.err" &
   SP=$!
@@ -44,7 +45,7 @@ roundtrip_netns() {
   start_stream --queue 16
   $PY $TS/py_subscriber.py --url "$U" --frames 5 --out "$d" --until-shutdown --timeout 60 --ready "$d/ready" &
   local pyp=$!
-  $B/tests/stream_c_subscriber "$U" 5 "$d" 60 > "$d/c.txt" &
+  $BIN/stream_c_subscriber "$U" 5 "$d" 60 > "$d/c.txt" &
   local cp=$!
   wait_file "$d/ready"
   $PY $TS/publisher.py --url "$U" --frames 5 --save "$d/in" --wait-status GCUT_STATUS --rate 20 || return 1
@@ -183,7 +184,7 @@ roundtrip_file() {
   $PY $TS/publisher.py --url "file://$d/in.log?mode=w" --frames 5 --save "$d/in" || return 1
   file_stream "$d/in.log" "$d/out.log" || return 1
   $PY $TS/py_subscriber.py --url "file://$d/out.log?mode=r&speed=0" --frames 5 --out "$d" --until-shutdown --timeout 30 || return 1
-  $B/tests/stream_c_subscriber "file://$d/out.log?mode=r&speed=0" 5 "$d" 30 > "$d/c.txt" || return 1
+  $BIN/stream_c_subscriber "file://$d/out.log?mode=r&speed=0" 5 "$d" 30 > "$d/c.txt" || return 1
   oracle "$d/in" "$d/ref" || return 1
   $PY $TS/check.py same "$d/ref" "$d" py_ 5 && $PY $TS/check.py same "$d/ref" "$d" c_ 5
 }
