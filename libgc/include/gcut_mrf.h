@@ -51,7 +51,9 @@ typedef struct gcut_mrf gcut_mrf;
 #define GCUT_MRF_GRID_SOLVER 5 /* 1 (default): expansion on a set_grid neighbourhood (with
                                   no extra pairs) uses the library's grid max-flow (BK on
                                   implicit grid arcs, no adjacency lists); 0: the general
-                                  gcut_graph path.  Same moves, same energies.           */
+                                  gcut_graph path.  Both find optimal moves; ties between
+                                  equally good moves may be broken differently (the grid
+                                  path gives ties to alpha).                              */
 
 /* Statistics (gcut_mrf_stat), about the last gcut_mrf_optimize. */
 #define GCUT_STAT_CYCLES        1

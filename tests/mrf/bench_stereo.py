@@ -79,7 +79,7 @@ def bad_pixels(lab, folder, scale):
     return 100.0 * (np.abs(lab - gt)[mask] > 1).mean()
 
 
-def gcut_run(lib, unary, wh, wv):
+def gcut_run(lib, unary, wh, wv, seed=0):
     H, W, L = unary.shape
     n = H * W
     m = C.c_void_p()
@@ -97,6 +97,7 @@ def gcut_run(lib, unary, wh, wv):
     dims = (C.c_int * 3)(W, H, 1)
     st = lib.gcut_mrf_set_grid(m, dims, 4, w.ctypes.data_as(C.POINTER(C.c_double)), C.c_size_t(2 * n))
     assert st == 0, lib.gcut_mrf_errmsg(m)
+    lib.gcut_mrf_set_option(m, 2, C.c_double(seed))  # GCUT_MRF_SEED
     e = C.c_double()
     st = lib.gcut_mrf_optimize(m, 1, C.byref(e))
     assert st == 0, lib.gcut_mrf_errmsg(m)
@@ -119,11 +120,13 @@ def main():
     ap.add_argument("--sets", default="tsukuba,venus,teddy")
     ap.add_argument("--lambdas", default="10,20")
     ap.add_argument("--no-gco", action="store_true")
+    ap.add_argument("--seed", type=int, default=0, help="gcut label order: 0 fixed 0..L-1 (as GCO), else shuffled")
     a = ap.parse_args()
     lib = C.CDLL(os.path.abspath(a.lib))
     lib.gcut_mrf_errmsg.restype = C.c_char_p
     lib.gcut_mrf_create.argtypes = [C.POINTER(C.c_void_p), C.c_int, C.c_int, C.c_void_p]
     for f in ("gcut_mrf_set_data_costs", "gcut_mrf_set_smooth", "gcut_mrf_set_grid", "gcut_mrf_optimize",
+              "gcut_mrf_set_option",
               "gcut_mrf_get_labels", "gcut_mrf_stat", "gcut_mrf_errmsg", "gcut_mrf_free"):
         getattr(lib, f).argtypes = None
     lib.gcut_mrf_free.argtypes = [C.c_void_p]
@@ -139,7 +142,7 @@ def main():
         unary = bt_costs(IL, IR, L)
         for lam in [int(x) for x in a.lambdas.split(",")]:
             wh, wv = weights(IL, lam)
-            lab, secs, e_rep, st = gcut_run(lib, unary, wh, wv)
+            lab, secs, e_rep, st = gcut_run(lib, unary, wh, wv, a.seed)
             e = energy(unary, wh, wv, lab)
             assert abs(e - e_rep) < 1e-6 * max(1, e), (e, e_rep)
             bad = bad_pixels(lab, folder, scale)
@@ -156,7 +159,8 @@ def main():
                 name, lam, ge, gs, gb, e, secs, bad, e / ge if ge == ge else float("nan"),
                 gs / secs if gs == gs else float("nan"), st["cycles"], st["moves"]))
             sys.stdout.flush()
-    print("\ncommand: python3 tests/mrf/bench_stereo.py --lib %s --sets %s --lambdas %s" % (a.lib, a.sets, a.lambdas))
+    print("\ncommand: python3 tests/mrf/bench_stereo.py --lib %s --sets %s --lambdas %s --seed %d" % (
+        a.lib, a.sets, a.lambdas, a.seed))
 
 
 if __name__ == "__main__":
