@@ -31,7 +31,7 @@ test-python: $(PY_PKG_LIB) $(LIB_SO)
 test-rust: $(LIB_SO)
 	@if command -v cargo >/dev/null 2>&1; then \
 	  echo "cargo test (frontends/rust, against $(BUILD)/lib)"; \
-	  GCUT_LIB_DIR=$(abspath $(BUILD)/lib) CARGO_TARGET_DIR=$(abspath $(BUILD)/rust) \
+	  GCUT_LIB_DIR=$(abspath $(BUILD)/lib) GCUT_INDEX64=$(INDEX64) CARGO_TARGET_DIR=$(abspath $(BUILD)/rust) \
 	    cargo test --offline --quiet --manifest-path $(RUST_DIR)/Cargo.toml; \
 	else \
 	  echo "test-rust: SKIPPED (cargo not installed; apt-get install cargo)"; \

@@ -6,6 +6,12 @@ use std::path::PathBuf;
 
 fn main() {
     println!("cargo:rerun-if-env-changed=GCUT_LIB_DIR");
+    println!("cargo:rerun-if-env-changed=GCUT_INDEX64");
+    // `make INDEX64=1` builds libgcut with 64-bit ids: GCUT_INDEX64=1 selects c_long.
+    println!("cargo:rustc-check-cfg=cfg(gcut_index64)");
+    if env::var("GCUT_INDEX64").map(|v| v == "1").unwrap_or(false) {
+        println!("cargo:rustc-cfg=gcut_index64");
+    }
     let dir = match env::var("GCUT_LIB_DIR") {
         Ok(d) if !d.is_empty() => PathBuf::from(d),
         _ => {

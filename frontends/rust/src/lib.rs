@@ -19,9 +19,13 @@ use std::fmt;
 use std::os::raw::{c_char, c_double, c_int, c_uchar, c_uint, c_void};
 use std::ptr;
 
-/// `gcut_index` of the default build (32-bit int); `Graph::new` refuses an
-/// INDEX64 build (checked with `gcut_index_bits`).
+/// `gcut_index`: a 32-bit int by default, `long` for a library built with
+/// `make INDEX64=1` (build this crate with GCUT_INDEX64=1 then).  `Graph::new`
+/// and `Energy::new` check the width against `gcut_index_bits()`.
+#[cfg(not(gcut_index64))]
 pub type GcutIndex = c_int;
+#[cfg(gcut_index64)]
+pub type GcutIndex = std::os::raw::c_long;
 pub type GcutStatus = c_int;
 
 pub const GCUT_OK: GcutStatus = 0;
@@ -120,7 +124,8 @@ fn check_index_width() -> Result<(), Error> {
     let bits = unsafe { gcut_index_bits() };
     if bits as usize != 8 * std::mem::size_of::<GcutIndex>() {
         return Err(Error { status: GCUT_EINVAL,
-                           message: format!("libgcut uses {}-bit ids; this crate expects 32", bits) });
+                           message: format!("libgcut uses {}-bit ids; this crate was built for {} (set \
+                                            GCUT_INDEX64)", bits, 8 * std::mem::size_of::<GcutIndex>()) });
     }
     Ok(())
 }
