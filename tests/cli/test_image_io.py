@@ -248,3 +248,14 @@ def test_unreadable_and_unwritable(gcut, tmp_path):
     vol.write_bytes(nifti_bytes(np.ones((3, 3, 3)), 2))
     r = gcut("convert", vol, tmp_path / "v.png")
     assert r.rc == 1 and ".nii" in r.err
+
+
+def test_jpeg_read(gcut, tmp_path):
+    """JPEG through OpenCV vs PIL's decoder (two libjpeg builds: equal within 2)."""
+    rng = np.random.default_rng(11)
+    base = np.kron(rng.integers(0, 256, size=(6, 8, 3)), np.ones((8, 8, 1))).astype(np.uint8)
+    Image.fromarray(base).save(tmp_path / "a.jpg", quality=95)
+    want = np.asarray(Image.open(tmp_path / "a.jpg").convert("RGB"), dtype=np.float64)
+    got, info = values(tmp_path / "a.jpg")
+    assert info["c"] == "3" and info["bits"] == "8"
+    assert np.abs(got.reshape(want.shape) - want).max() <= 2
