@@ -83,10 +83,13 @@ Array to_gray(const Array &a) {
     Array b = a;
     b.c = 1;
     b.data.resize(a.sites());
-    // ITU-R BT.601 luma, as OpenCV's COLOR_RGB2GRAY.
+    // ITU-R BT.601 luma, as OpenCV's COLOR_RGB2GRAY; integer sources (8/16-bit)
+    // give integers as OpenCV does (so 255 stays 255: seeds keep their codes).
+    bool integral = a.bits <= 16;
     for (size_t i = 0; i < a.sites(); ++i) {
         const float *p = &a.data[i * a.c];
-        b.data[i] = 0.299f * p[0] + 0.587f * p[1] + 0.114f * p[2];
+        double y = 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2];
+        b.data[i] = (float)(integral ? std::round(y) : y);
     }
     return b;
 }

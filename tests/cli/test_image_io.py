@@ -116,7 +116,11 @@ def test_gray_and_rgb_conversion(gcut, tmp_path):
     Image.fromarray(a).save(tmp_path / "a.png")
     got, info = values(tmp_path / "a.png", "--gray")
     assert info["c"] == "1"
-    assert np.allclose(got, 0.299 * 200 + 0.587 * 100 + 0.114 * 50, atol=1e-3)
+    assert (got == np.round(0.299 * 200 + 0.587 * 100 + 0.114 * 50)).all()
+    # white stays exactly 255 (seed codes survive a colour seeds file)
+    Image.fromarray(np.full((2, 2, 3), 255, np.uint8)).save(tmp_path / "w.png")
+    got, _ = values(tmp_path / "w.png", "--gray")
+    assert (got == 255).all()
     Image.fromarray(a[..., 0]).save(tmp_path / "g.png")
     got, info = values(tmp_path / "g.png", "--rgb")
     assert info["c"] == "3" and (got == 200).all()
