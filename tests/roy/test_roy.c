@@ -272,31 +272,36 @@ static void test_bad(void)
           "0 views");
 }
 
+/* Run time against image size (16 steps) and against depth resolution on one
+ * scene: a random-dot plane slanted from 0 to 8 px of disparity, sampled with D
+ * uniform steps s_d = 8 d / (D-1) (bilinear), smoothness per step K * 8/(D-1). */
 static void bench(void)
 {
-    int sizes[4] = {64, 96, 128, 192}, depths[4] = {8, 16, 32, 64}, i;
+    int sizes[4] = {64, 96, 128, 192}, depths[4] = {9, 17, 33, 65}, i;
     printf("| W x H | depths | nodes | seconds |\n|---|---|---|---|\n");
     for (i = 0; i < 8; i++) {
-        int W = i < 4 ? sizes[i] : 128, H = W * 3 / 4, D = i < 4 ? 16 : depths[i - 4], n = W * H, p;
+        int W = i < 4 ? sizes[i] : 128, H = W * 3 / 4, D = i < 4 ? 17 : depths[i - 4], n = W * H, p;
         float *c = malloc(sizeof(float) * n * D), *im[2];
         int *L = malloc(sizeof(int) * n), x, y;
-        double off[4] = {0, 0, -1, 0}, K = 1500;
+        double off[4] = {0, 0, -1, 0}, K = 1500.0 * 8.0 / (D - 1), *disp = malloc(sizeof(double) * D);
         gcut_index dims[2];
         clock_t t0;
         char err[256];
         im[0] = malloc(sizeof(float) * n); im[1] = malloc(sizeof(float) * n);
+        for (p = 0; p < D; p++) disp[p] = 8.0 * p / (D - 1);
         for (p = 0; p < n; p++) im[0][p] = (float)rint_(256);
-        /* a slanted scene: disparity grows with x, right view shifted */
+        /* right view: pixel x of the reference at x - d(x), d(x) = 8 x / W (nearest) */
+        for (p = 0; p < n; p++) im[1][p] = (float)rint_(256);
         for (y = 0; y < H; y++) for (x = 0; x < W; x++) {
-            int d = (x * (D - 1)) / W, xx = x + d;
-            im[1][y * W + x] = im[0][y * W + (xx < W ? xx : W - 1)];
+            int xx = x - (8 * x) / W;
+            if (xx >= 0) im[1][y * W + xx] = im[0][y * W + x];
         }
         dims[0] = W; dims[1] = H;
-        gcut_roy_cost_rectified(2, (const float *const *)im, W, H, 1, off, D, NULL, c, (size_t)n * D, err, 256);
+        gcut_roy_cost_rectified(2, (const float *const *)im, W, H, 1, off, D, disp, c, (size_t)n * D, err, 256);
         t0 = clock();
         gcut_roy_solve(dims, D, c, (size_t)n * D, K, NULL, 0, L, (size_t)n, NULL, err, sizeof err);
         printf("| %d x %d | %d | %d | %.3f |\n", W, H, D, n * (D - 1), (double)(clock() - t0) / CLOCKS_PER_SEC);
-        free(c); free(L); free(im[0]); free(im[1]);
+        free(c); free(L); free(im[0]); free(im[1]); free(disp);
     }
 }
 
