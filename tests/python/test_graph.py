@@ -383,3 +383,17 @@ def test_threads_with_separate_graphs():
     for t in ts:
         t.join()
     assert out == serial
+
+
+def test_add_grid_edges_all_or_nothing():
+    g = gcut.Graph()
+    ids = g.add_grid_nodes((3, 3))
+    w = np.ones((3, 3))
+    w[2, 2] = np.nan            # only node (2,2)'s edges would be bad
+    st = np.array([[0, 0, 0], [0, 0, 1], [0, 1, 0]], float)
+    with pytest.raises(gcut.InvalidArgument):
+        g.add_grid_edges(ids, w, st, symmetric=True, periodic=True)
+    assert g.get_edge_count() == 0
+    with pytest.raises(gcut.RangeError):
+        g.add_grid_edges(np.array([[0, 1], [2, 99]]), 1.0)
+    assert g.get_edge_count() == 0

@@ -184,7 +184,7 @@ class Graph(object):
         the same reverse capacity (else 0).  structure None: 4-connected (2-D)
         / 6-connected (3-D) as in PyMaxflow: vonNeumann_structure(ndim,
         directed=symmetric).  `periodic` (bool or one per axis) wraps borders.
-        Edges are added offset by offset (one bulk call per structure entry)."""
+        Edges are added offset by offset, in one bulk call."""
         nodeids = np.asarray(nodeids)
         nd = nodeids.ndim
         shape = nodeids.shape
@@ -208,9 +208,10 @@ class Graph(object):
         if not offs or nodeids.size == 0:
             return
         ids = as_index(nodeids, "add_grid_edges: nodeids").reshape(shape)
-        # one bulk call per offset: sources = the nodes whose p + o is inside
-        # the grid (or wraps, on periodic axes); no per-element work in Python
-        scratch = None
+        # sources per offset = the nodes whose p + o is inside the grid (or wraps,
+        # on periodic axes); the edges of all offsets go into one set of arrays
+        # and one bulk call (one allocation in the library, no regrowth)
+        plan = []
         for o, sv in offs:
             src, dst = [], []
             for ax, v in enumerate(o):
@@ -227,29 +228,29 @@ class Graph(object):
                 else:
                     src.append(slice(-v, n))
                     dst.append(slice(0, n + v))
-            if src is None:
-                continue
-            src, dst = tuple(src), tuple(dst)
+            if src is not None:
+                plan.append((o, sv, tuple(src), tuple(dst)))
+        total = sum(int(np.prod(ids[p[2]].shape)) for p in plan)
+        if total == 0:
+            return
+        II = np.empty(total, dtype=_ffi.index_dtype)
+        JJ = np.empty(total, dtype=_ffi.index_dtype)
+        CC = np.empty(total)
+        RR = CC if symmetric else np.zeros(total)
+        at = 0
+        for o, sv, src, dst in plan:
+            sub = ids[src].shape
+            m = int(np.prod(sub))
             if any(per[ax] and v != 0 for ax, v in enumerate(o)):
                 # rolled[x] = ids[(x + o) mod shape]; src keeps non-periodic axes inside
                 jj = np.roll(ids, tuple(-v for v in o), axis=tuple(range(nd)))[src]
             else:
                 jj = ids[dst]
-            # one set of scratch buffers for all offsets (the library copies them):
-            # fresh 30 MB arrays per offset cost more in page faults than the copies
-            sub = ids[src].shape
-            m = int(np.prod(sub))
-            if scratch is None or scratch[0].size < m:
-                scratch = (np.empty(m, dtype=_ffi.index_dtype), np.empty(m, dtype=_ffi.index_dtype),
-                           np.empty(m), np.zeros(m))
-            ii = scratch[0][:m]
-            np.copyto(ii.reshape(sub), ids[src])
-            jv = scratch[1][:m]
-            np.copyto(jv.reshape(sub), jj)
-            cc = scratch[2][:m]
-            np.multiply(w[src], sv, out=cc.reshape(sub))
-            rr = cc if symmetric else scratch[3][:m]
-            self._add_edges_raw(ii, jv, cc, rr)
+            np.copyto(II[at:at + m].reshape(sub), ids[src])
+            np.copyto(JJ[at:at + m].reshape(sub), jj)
+            np.multiply(w[src], sv, out=CC[at:at + m].reshape(sub))
+            at += m
+        self._add_edges_raw(II, JJ, CC, RR)
 
     def set_edge_capacity(self, edge, capacity, rcapacity):
         """New absolute capacities of edge id `edge` (before or after maxflow)."""
