@@ -117,5 +117,7 @@ typedef struct gcut_allocator {
 #include "gcut_energy.h"
 #include "gcut_mrf.h"
 #include "gcut_spec.h"
+#include "gcut_models.h"
+#include "gcut_opt.h"
 
 #endif /* GCUT_H */
