@@ -195,7 +195,18 @@ def replay(log, seconds):
                             stderr=subprocess.DEVNULL)
 
 
-def run_workers(C, spec, pairs, seconds, outdir):
+def run_workers(C, spec, pairs, seconds, outdir, repeat=1):
+    """repeat > 1: alternate one- and two-worker runs; report each round and the
+    median ratio (the machine's other load changes from minute to minute)."""
+    rounds = [run_workers_once(C, spec, pairs, seconds, outdir) for _ in range(repeat)]
+    ratios = sorted(r["ratio"] for r in rounds)
+    out = dict(rounds[len(rounds) // 2 if len(rounds) % 2 else 0])
+    out["rounds"] = rounds
+    out["median_ratio"] = ratios[len(ratios) // 2]
+    return out
+
+
+def run_workers_once(C, spec, pairs, seconds, outdir):
     rate = 20.0
     n = int(seconds * rate)
     log = os.path.join(outdir, "frames.lcmlog")
@@ -227,6 +238,7 @@ def main():
     ap.add_argument("--data", default=os.path.join(REPO, "..", "shared", "data", "stereo", "tsukuba"))
     ap.add_argument("--spec", default=os.path.join(REPO, "energies", "stereo-potts.gce"))
     ap.add_argument("--cases", default="all", choices=["all", "single", "workers"])
+    ap.add_argument("--repeat", type=int, default=1, help="rounds of the workers case")
     ap.add_argument("--out", default=os.path.join(REPO, "build", "stream_bench"))
     a = ap.parse_args()
     if not in_netns():
@@ -240,7 +252,7 @@ def main():
     if a.cases in ("all", "single"):
         res["single"] = [run_single(C, a.spec, pairs, a.seconds, warm) for warm in (False, True, 1)]
     if a.cases in ("all", "workers"):
-        res["workers"] = run_workers(C, a.spec, pairs, a.seconds, a.out)
+        res["workers"] = run_workers(C, a.spec, pairs, a.seconds, a.out, a.repeat)
     res["load_after"] = os.getloadavg()
     with open(os.path.join(a.out, "results.json"), "w") as f:
         json.dump(res, f, indent=1)
@@ -263,12 +275,14 @@ def main():
                 on["warm"], on["fps"] / off["fps"], 100.0 * (on["mean_energy"] / off["mean_energy"] - 1)))
     if "workers" in res:
         w = res["workers"]
-        print("\n| workers (one core each) | results/s | results per worker |")
-        print("|---|---|---|")
-        for k in (1, 2):
-            print("| %d | %.2f | %s |" % (k, w[k]["fps"], w[k]["per_worker"]))
-        print("\ntwo workers / one: %.2fx (log of %d frames at %.0f/s replayed by lcm-logplayer)"
-              % (w["ratio"], w[1]["log_frames"], w[1]["log_rate"]))
+        print("\n| round | 1 worker results/s | 2 workers results/s | results per worker (2) | ratio |")
+        print("|---|---|---|---|---|")
+        for i, r in enumerate(w["rounds"]):
+            print("| %d | %.2f | %.2f | %s | %.2f |" % (i + 1, r[1]["fps"], r[2]["fps"],
+                                                     r[2]["per_worker"], r["ratio"]))
+        print("\ntwo workers / one: median %.2fx over %d round(s) (log of %d frames at %.0f/s "
+              "replayed by lcm-logplayer)" % (w["median_ratio"], len(w["rounds"]),
+                                              w[1]["log_frames"], w[1]["log_rate"]))
     return 0
 
 
