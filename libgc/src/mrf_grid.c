@@ -50,6 +50,7 @@ typedef struct gstate {
 struct gcut__gridflow {
     gcut_index W, H, Z;    /* site grid */
     gcut_index Wp, Hp, Zp; /* padded */
+    int padz;              /* z is padded (3-D connectivity) */
     size_t np;             /* padded nodes */
     int K, K2;             /* offsets, directions */
     long off[26];          /* padded index offset of each direction */
@@ -74,7 +75,7 @@ struct gcut__gridflow {
 
 static size_t P_of(const gcut__gridflow *g, gcut_index x, gcut_index y, gcut_index z)
 {
-    gcut_index pz = g->Z == 1 ? 0 : z + 1;
+    gcut_index pz = g->padz ? z + 1 : 0;
     return ((size_t)pz * (size_t)g->Hp + (size_t)(y + 1)) * (size_t)g->Wp + (size_t)(x + 1);
 }
 
@@ -138,7 +139,8 @@ static gcut_status gf_create(gcut_mrf *m)
     g->Z = m->dims[2];
     g->Wp = g->W + 2;
     g->Hp = g->H + 2;
-    g->Zp = g->Z == 1 ? 1 : g->Z + 2;
+    g->padz = !(m->conn == 4 || m->conn == 8); /* 3-D offsets: pad z even if Z == 1 */
+    g->Zp = g->padz ? g->Z + 2 : 1;
     npd = (double)g->Wp * (double)g->Hp * (double)g->Zp;
     g->K = gcut_grid_offsets(m->conn, g->goff);
     g->K2 = 2 * g->K;

@@ -42,8 +42,8 @@ static int rint_(int n) { return (int)(rnd() % (unsigned long)n); }
 typedef struct prob {
     int n, L, m;
     double D[64 * 8];
-    int s1[64], s2[64];
-    double w[64];
+    int s1[200], s2[200];
+    double w[200];
     double V[8 * 8];
 } prob;
 
@@ -201,17 +201,18 @@ static int oracle_cb(void *ud, int cycle, int label, double e)
     return 0;
 }
 
-/* grid problem: W x H sites (N4 or N8), pairs listed like set_grid does */
-static void grid_prob(prob *P, int W, int H, int conn, int L, double *gw)
+/* grid problem: W x H x Z sites, pairs listed like set_grid does */
+static void grid_prob(prob *P, int W, int H, int Z, int conn, int L, double *gw)
 {
-    int off[12], no = gcut_grid_offsets(conn, off), k, x, y, n = W * H;
+    int off[39], no = gcut_grid_offsets(conn, off), k, x, y, z, n = W * H * Z;
     P->n = n; P->L = L; P->m = 0;
     for (k = 0; k < n * L; k++) P->D[k] = rint_(21);
     for (k = 0; k < no * n; k++) gw[k] = rint_(5) == 0 ? 0 : 1 + rint_(4);
-    for (y = 0; y < H; y++) for (x = 0; x < W; x++) for (k = 0; k < no; k++) {
-        int qx = x + off[3 * k], qy = y + off[3 * k + 1];
-        if (qx < 0 || qx >= W || qy < 0 || qy >= H) continue;
-        P->s1[P->m] = y * W + x; P->s2[P->m] = qy * W + qx; P->w[P->m] = gw[k * n + y * W + x]; P->m++;
+    for (z = 0; z < Z; z++) for (y = 0; y < H; y++) for (x = 0; x < W; x++) for (k = 0; k < no; k++) {
+        int qx = x + off[3 * k], qy = y + off[3 * k + 1], qz = z + off[3 * k + 2], p = (z * H + y) * W + x;
+        if (qx < 0 || qx >= W || qy < 0 || qy >= H || qz >= Z) continue;
+        if (gw[k * n + p] == 0) continue;
+        P->s1[P->m] = p; P->s2[P->m] = (qz * H + qy) * W + qx; P->w[P->m] = gw[k * n + p]; P->m++;
     }
 }
 
@@ -222,11 +223,13 @@ static void test_oracle(void)
         prob P;
         gcut_mrf *m;
         orc o;
-        double gw[4 * 16], e;
-        int a, b, f[16], swap = t % 5 == 4, grid = t % 3 != 0, conn = t % 2 ? 8 : 4, L = 2 + rint_(3);
+        double gw[13 * 16], e;
+        int conns[5] = {4, 8, 6, 18, 26};
+        int a, b, f[16], swap = t % 5 == 4, grid = t % 3 != 0, conn = conns[(t / 3) % 5], L = 2 + rint_(3);
+        int gz = conn == 4 || conn == 8 ? 1 : 2, gy = gz == 1 ? 3 : 2;
         int kind = (t / 3) % 3;
         gcut_status st;
-        if (grid) grid_prob(&P, 4, 3, conn, L, gw);
+        if (grid) grid_prob(&P, gz == 1 ? 4 : 3, gy, gz, conn, L, gw);
         else random_graph(&P, 3 + rint_(5), L, 14);
         for (a = 0; a < L; a++) for (b = 0; b < L; b++) {
             double d = abs(a - b);
@@ -238,8 +241,10 @@ static void test_oracle(void)
         if (kind == 0) gcut_mrf_set_smooth(m, GCUT_V_POTTS, 3.0, 0);
         else gcut_mrf_set_smooth_table(m, GCUT_V_TABLE, P.V, (size_t)L * L);
         if (grid) {
-            gcut_index dims[3] = {4, 3, 1};
-            gcut_mrf_set_grid(m, dims, conn, gw, (size_t)gcut_grid_offsets(conn, NULL) * 12);
+            gcut_index dims[3];
+            dims[0] = gz == 1 ? 4 : 3; dims[1] = gy; dims[2] = gz;
+            if (gcut_mrf_set_grid(m, dims, conn, gw, (size_t)gcut_grid_offsets(conn, NULL) * P.n) != GCUT_OK)
+                printf("  set_grid: %s\n", gcut_mrf_errmsg(m));
         } else {
             gcut_mrf_add_neighbors(m, (size_t)P.m, P.s1, P.s2, P.w);
         }
