@@ -5,7 +5,7 @@ CLI_SRC := $(sort $(wildcard frontends/cli/*.cpp))
 CLI_OBJ := $(CLI_SRC:frontends/cli/%.cpp=$(BUILD)/obj/cli/%.o)
 CLI_BIN := $(BUILD)/bin/gcut
 CLI_CXXFLAGS := -std=c++17 $(WARN) $(OPTFLAGS) -Ilibgc/include -isystem /usr/include/opencv4 \
-                -isystem /usr/include/eigen3 $(DEFS) $(CLI_FEATURES) $(EXTRA_CXXFLAGS)
+                -isystem /usr/include/eigen3 $(DEFS) $(EXTRA_CXXFLAGS)
 # Objects are rebuilt when these flags change (the stamp's content).
 CLI_STAMP := $(BUILD)/obj/cli/.flags
 $(shell mkdir -p $(BUILD)/obj/cli; echo '$(CLI_CXXFLAGS)' | cmp -s - $(CLI_STAMP) || echo '$(CLI_CXXFLAGS)' > $(CLI_STAMP))
