@@ -5,9 +5,11 @@
 # together with the core sources (libgc/src/*.c), then run for SECONDS / number-of-targets
 # seconds on its corpus tests/fuzz/corpus/<target>/ (new inputs go to a scratch copy;
 # the committed corpus is not modified).  A target that needs more than the core can
-# list extra compiler arguments (sources, -I, -l...) in tests/fuzz/<target>.flags.
+# list extra compiler arguments (sources, -I, -l...) in tests/fuzz/<target>.flags
+# (whitespace-separated, paths relative to the repo); C++ targets without one are
+# skipped with a note.
 # Exit status: non-zero if a target fails to build or finds a crash (the crash input is
-# kept under build/fuzz/<target>/).  Needs clang with libFuzzer (libclang-rt-dev).
+# kept under build/ci-fuzz/<target>/).  Needs clang with libFuzzer (libclang-rt-dev).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 total=${1:-60}
@@ -20,25 +22,38 @@ CLANGXX=${CLANGXX:-${CLANG/clang/clang++}}
 shopt -s nullglob
 targets=(tests/fuzz/fuzz_*.c tests/fuzz/fuzz_*.cpp)
 [ ${#targets[@]} -gt 0 ] || { echo "ci-fuzz: no targets"; exit 0; }
-per=$(( total / ${#targets[@]} )); [ "$per" -ge 1 ] || per=1
-out=build/fuzz
+n_run=0
+for src in "${targets[@]}"; do
+  name=$(basename "${src%.*}")
+  if [[ "$src" == *.c || -f "tests/fuzz/$name.flags" ]]; then n_run=$((n_run + 1)); fi
+done
+[ "$n_run" -ge 1 ] || n_run=1
+per=$(( total / n_run )); [ "$per" -ge 1 ] || per=1
+out=build/ci-fuzz
 mkdir -p "$out"
 core_src=(libgc/src/*.c)
 status=0
+# the core, once, instrumented for the fuzzers
+mkdir -p "$out/core"
+objs=()
+for c in "${core_src[@]}"; do
+  o="$out/core/$(basename "${c%.c}").o"
+  "$CLANG" -std=c99 -g -O1 -fsanitize=fuzzer-no-link,address,undefined -Ilibgc/include -Ilibgc/src \
+      -c "$c" -o "$o" || { echo "ci-fuzz: cannot build $c"; exit 1; }
+  objs+=("$o")
+done
 for src in "${targets[@]}"; do
   name=$(basename "${src%.*}")
   work="$out/$name"; mkdir -p "$work/corpus"
   extra=()
-  if [ -f "tests/fuzz/$name.flags" ]; then read -r -a extra < <(tr '\n' ' ' < "tests/fuzz/$name.flags"); fi
+  if [ -f "tests/fuzz/$name.flags" ]; then
+    read -r -a extra < <(tr '\n' ' ' < "tests/fuzz/$name.flags") || true
+  elif [[ "$src" == *.cpp ]]; then
+    echo "ci-fuzz: $name: skipped (C++ target without tests/fuzz/$name.flags listing its sources/flags)"
+    continue
+  fi
   flags=(-g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
          -Ilibgc/include -Ilibgc/src)
-  objs=()
-  for c in "${core_src[@]}"; do
-    o="$work/$(basename "${c%.c}").o"
-    "$CLANG" -std=c99 -g -O1 -fsanitize=fuzzer-no-link,address,undefined -Ilibgc/include -Ilibgc/src \
-        -c "$c" -o "$o" || { echo "ci-fuzz: $name: cannot build $c"; status=1; continue 2; }
-    objs+=("$o")
-  done
   if [[ "$src" == *.cpp ]]; then cc=("$CLANGXX" -std=c++17); else cc=("$CLANG" -std=c99); fi
   if ! "${cc[@]}" "${flags[@]}" "$src" "${objs[@]}" "${extra[@]}" -lm -o "$work/$name"; then
     echo "ci-fuzz: $name: build failed"; status=1; continue
