@@ -112,6 +112,12 @@ static void bad_input(void)
         double f, rf, rr;
         CHECK(gcut_graph_edge_flow(g, id, &f, &rf, &rr) == GCUT_OK && f == 2 && rf == 0 && rr == 2, "edge flow %g %g %g", f, rf, rr);
     }
+    /* a re-solve with nothing changed, and one with only a marked node */
+    EXPECT(gcut_graph_maxflow(g, GCUT_REUSE_TREES, &flow), GCUT_OK, NULL);
+    CHECK(flow == 2, "flow %g", flow);
+    EXPECT(gcut_graph_mark_node(g, 1), GCUT_OK, NULL);
+    EXPECT(gcut_graph_maxflow(g, GCUT_REUSE_TREES, &flow), GCUT_OK, NULL);
+    CHECK(flow == 2 && gcut__graph_check(g) == 0, "flow %g", flow);
     /* negative t-deltas allowed after a solve */
     EXPECT(gcut_graph_add_tweights(g, 0, -1, 0), GCUT_OK, NULL);
     EXPECT(gcut_graph_set_edge_capacity(g, id, -1, 0), GCUT_EINVAL, "set_edge_capacity(0, 1): capacity -1 is negative or NaN");
