@@ -267,9 +267,9 @@ int cmd_run(const Args &a) {
         }
         bound[b.first] = true;
     }
-    for (const auto &d : declared)
-        if (!bound[d.first])
-            throw Error("missing input '" + d.first + "' (give " + d.first + "=PATH)");
+    for (size_t i = 0; i < declared.size(); ++i)  // 'optional' inputs may stay unbound
+        if (!bound[declared[i].first] && !gcut_spec_input_optional(s, (int)i))
+            throw Error("missing input '" + declared[i].first + "' (give " + declared[i].first + "=PATH)");
     double read_s = now_seconds() - t_read0;
 
     // Build and optimize.

@@ -118,6 +118,9 @@ GCUT_API int gcut_spec_input_count(const gcut_spec *s);
  * pointer may be NULL. */
 GCUT_API gcut_status gcut_spec_input_info(const gcut_spec *s, int i, const char **name,
                                           int *kind, int *bits, const char **doc);
+/* 1 if input i was declared 'optional' (it need not be bound: e.g. roy.gce takes
+ * either a camera set 'views' or the pair 'left', 'right'). */
+GCUT_API int gcut_spec_input_optional(const gcut_spec *s, int i);
 GCUT_API int gcut_spec_param_count(const gcut_spec *s);
 /* type GCUT_SPEC_P_*; value = the current value (the default until set; NaN for
  * an input-dependent default not yet computed); lo/hi the documented range;
@@ -154,7 +157,12 @@ GCUT_API gcut_status gcut_spec_check(gcut_spec *s);
  * ("input 'right' is 450x375x1 but 'left' is 384x288x1"). */
 GCUT_API gcut_status gcut_spec_bind(gcut_spec *s, const char *name, const gcut_array *a);
 /* Camera sets (multi-view models): view i of input `name`, image + row-major
- * 3x4 projection matrix P (may be NULL for rectified sets with offsets). */
+ * 3x4 projection matrix P.  Views are bound in order 0, 1, 2, ... (binding view
+ * i < count again replaces it); all views have the same size and channels (1 or
+ * 3, samples 0..255).  The models kz, multicam and roy take rectified sets: P =
+ * c [I | (ox, oy, 0)^T] for any c != 0 (docs/cameras.md sec. 4), i.e. at
+ * disparity d the reference pixel (x, y) is seen at (x + ox d, y + oy d); the
+ * reference view is the one with (ox, oy) = (0, 0).  P == NULL means [I | 0]. */
 GCUT_API gcut_status gcut_spec_bind_view(gcut_spec *s, const char *name, int view,
                                          const gcut_array *image, const double P[12]);
 

@@ -283,6 +283,7 @@ static gcut_status check_values(gcut_spec *s, int at_load)
     st = setting(s, s->opt_cycles, 0, 0, 1e6, "cycles", &v);
     if (st == GCUT_OK) st = setting(s, s->opt_seed, 0, 0, 2147483647.0, "seed", &v);
     if (st != GCUT_OK) return st;
+    if (SPEC_MULTIVIEW(s)) return GCUT_OK; /* no smooth term: the model has its own */
     if (at_load && !smooth_known(s)) return GCUT_OK;
     return gcut__spec_check_smooth(s, at_load);
 }
@@ -297,6 +298,7 @@ static gcut_status load_check(gcut_spec *s)
         if (s->in[i].kind != GCUT_SPEC_IN_CAMERAS) grid_inputs++;
         if (s->in[i].kind == GCUT_SPEC_IN_VOLUME) is3d = 1;
     }
+    if (SPEC_MULTIVIEW(s) && (st = gcut__spec_views_check(s)) != GCUT_OK) return st;
     if (grid_inputs == 0 && s->model != MODEL_MULTICAM && s->model != MODEL_ROY)
         return gcut__spec_err(s, GCUT_EPARSE, 1, 1, "the spec declares no image, volume or seeds input%s", "");
     if (s->nbh == 0) s->nbh = is3d ? 6 : 4;
@@ -438,6 +440,7 @@ static void free_input_data(gcut_spec *s, sp_input *in)
     }
     gcut__free(&s->mem, in->bt_val, in->n * sizeof(float));
     in->bt_val = NULL;
+    gcut__spec_views_free(s, in);
     in->arr.data = NULL;
     in->n = 0;
     in->bound = 0;
@@ -448,6 +451,8 @@ static void drop_results(gcut_spec *s)
     int k;
     gcut__free(&s->mem, s->res_label, s->n_sites * sizeof(float));
     s->res_label = NULL;
+    gcut__free(&s->mem, s->occ, s->n_sites * sizeof(float));
+    s->occ = NULL;
     for (k = 0; k < GCUT_SPEC_MAX_OUTPUTS; k++) {
         gcut__free(&s->mem, s->res_out[k], s->n_sites * sizeof(float));
         s->res_out[k] = NULL;
@@ -505,6 +510,12 @@ GCUT_API const char *gcut_spec_description(const gcut_spec *s)
 GCUT_API int gcut_spec_input_count(const gcut_spec *s) { return s ? s->n_in : 0; }
 GCUT_API int gcut_spec_param_count(const gcut_spec *s) { return s ? s->n_par : 0; }
 GCUT_API int gcut_spec_output_count(const gcut_spec *s) { return s ? s->n_out : 0; }
+
+GCUT_API int gcut_spec_input_optional(const gcut_spec *s, int i)
+{
+    if (s == NULL || i < 0 || i >= s->n_in) return 0;
+    return s->in[i].optional;
+}
 
 GCUT_API gcut_status gcut_spec_input_info(const gcut_spec *s, int i, const char **name,
                                           int *kind, int *bits, const char **doc)
@@ -610,6 +621,7 @@ GCUT_API gcut_status gcut_spec_describe(const gcut_spec *s, char *buf, size_t si
         char k[32];
         if (in->bits) gcut__format(k, sizeof k, "%s %d", kind_name(in->kind), in->bits);
         else gcut__format(k, sizeof k, "%s", kind_name(in->kind));
+        if (in->optional) gcut__format(k + strlen(k), sizeof k - strlen(k), " optional");
         sb_put(&sb, "  %s : %s%s%s\n", in->name, k, in->doc && in->doc[0] ? "  -- " : "",
                in->doc ? in->doc : "");
     }
@@ -635,6 +647,15 @@ GCUT_API gcut_status gcut_spec_describe(const gcut_spec *s, char *buf, size_t si
     sb_put(&sb, "  label  -- the label map (label values)\n");
     sb_put(&sb, "model %s", s->model == MODEL_BINARY ? "binary" : s->model == MODEL_LABELING ? "labeling" :
            s->model == MODEL_KZ ? "kz" : s->model == MODEL_MULTICAM ? "multicam" : "roy");
+    if (SPEC_MULTIVIEW(s)) {
+        if (s->labval) sb_put(&sb, ", %d disparities (%g .. %g)", s->L, s->labval[0], s->labval[s->L - 1]);
+        sb_put(&sb, ", %s\n", s->model == MODEL_KZ ? "algorithm II (gcut_scene_kz2)" :
+               s->model == MODEL_MULTICAM ? "algorithm I (gcut_scene_multicam)" :
+               "exact (gcut_roy_cost_rectified + gcut_roy_solve)");
+        if (needed) *needed = sb.len + 1;
+        if (size > 0) buf[sb.len < size ? sb.len : size - 1] = '\0';
+        return sb.len < size ? GCUT_OK : GCUT_EOVERFLOW;
+    }
     if (s->labval) sb_put(&sb, ", %d labels (%g .. %g)", s->L, s->labval[0], s->labval[s->L - 1]);
     else sb_put(&sb, ", labels depend on the inputs");
     sb_put(&sb, ", neighbours %d", s->nbh);
@@ -795,11 +816,18 @@ GCUT_API gcut_status gcut_spec_bind(gcut_spec *s, const char *name, const gcut_a
 GCUT_API gcut_status gcut_spec_bind_view(gcut_spec *s, const char *name, int view,
                                          const gcut_array *image, const double P[12])
 {
-    (void)view; (void)image; (void)P;
+    int i;
+    gcut_status st;
     if (s == NULL) return GCUT_EINVAL;
-    return gcut__spec_err(s, GCUT_EUNSUPPORTED, 0, 0,
-                          "camera sets (input '%s') are not implemented in this build yet",
-                          name ? name : "?");
+    if (name == NULL || image == NULL) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "bind_view: no name or image");
+    for (i = 0; i < s->n_in; i++) if (strcmp(s->in[i].name, name) == 0) break;
+    if (i == s->n_in) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "unknown input '%s'", name);
+    if (s->in[i].kind != GCUT_SPEC_IN_CAMERAS)
+        return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "input '%s' is %s, not a camera set: bind it with gcut_spec_bind",
+                              name, kind_name(s->in[i].kind));
+    drop_built(s);
+    st = gcut__spec_views_bind(s, &s->in[i], view, image, P);
+    return st;
 }
 
 GCUT_API gcut_status gcut_spec_set_progress(gcut_spec *s, gcut_progress_fn fn, void *ud)
@@ -817,11 +845,17 @@ GCUT_API gcut_status gcut_spec_build(gcut_spec *s)
     size_t n;
     double t0;
     if (s == NULL) return GCUT_EINVAL;
-    if (s->model == MODEL_KZ || s->model == MODEL_MULTICAM || s->model == MODEL_ROY)
-        return gcut__spec_err(s, GCUT_EUNSUPPORTED, s->model_line, s->model_col,
-                              "the multi-view models are not implemented in this build yet%s", "");
     t0 = gcut__seconds();
     drop_built(s);
+    if (SPEC_MULTIVIEW(s)) {
+        st = resolve_params(s, 1);
+        if (st == GCUT_OK) st = check_values(s, 0);
+        if (st == GCUT_OK) st = gcut__spec_views_build(s);
+        if (st != GCUT_OK) { drop_built(s); return st; }
+        s->built = 1;
+        s->t_build = gcut__seconds() - t0;
+        return GCUT_OK;
+    }
     for (i = 0; i < s->n_in; i++) {
         if (s->in[i].kind == GCUT_SPEC_IN_CAMERAS) continue;
         if (!s->in[i].bound)
@@ -984,7 +1018,8 @@ GCUT_API gcut_status gcut_spec_stat(const gcut_spec *s, int stat, double *value)
     case GCUT_SPEC_STAT_CYCLES: *value = s->cycles; break;
     case GCUT_SPEC_STAT_SMOOTH_KIND: *value = s->vkind; break;
     case GCUT_SPEC_STAT_GLOBAL_MIN:
-        *value = s->model == MODEL_BINARY || s->optimizer == GCUT_OPT_EXACT;
+        *value = s->model == MODEL_BINARY || s->model == MODEL_ROY ||
+                 (s->optimizer == GCUT_OPT_EXACT && !SPEC_MULTIVIEW(s));
         break;
     default: return GCUT_EINVAL;
     }

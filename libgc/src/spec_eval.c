@@ -17,7 +17,7 @@
 #include "spec_internal.h"
 
 enum {
-    I_CONST = 1, I_LOAD, I_LOADQ, I_GATHER, I_BIL, I_BT, I_X, I_Y, I_Z, I_LABEL, I_LABROW,
+    I_CONST = 1, I_LOAD, I_LOADQ, I_GATHER, I_BIL, I_BT, I_X, I_Y, I_Z, I_LABEL, I_LABROW, I_OCCROW,
     I_VA, I_VB, I_DIST,
     I_NEG, I_NOT, I_ABS, I_SQ, I_SQRT, I_EXP, I_LOG, I_FLOOR, I_CEIL, I_ROUND,
     I_ADD, I_SUB, I_MUL, I_DIV, I_MOD, I_POW, I_MIN, I_MAX, I_ABSDIFF, I_SQDIFF,
@@ -54,6 +54,7 @@ typedef struct ectx {
     float label, a, b, dist;
     int off[3];
     const float *labrow;
+    const float *occrow;    /* model kz outputs: 1 occluded, 0 visible */
     float *dst;             /* data term: cost of label l at chunk pixel 0; stride dstride */
     size_t dstride;
 } ectx;
@@ -291,6 +292,10 @@ static int comp_name(comp *C, const gcut__sx *e)
                          ctx == CTX_SMOOTH ? " (use a and b, the labels of the two sites)" : "");
             return cerr(C, e, GCUT_EPARSE, "%s", b);
         }
+    }
+    if (strcmp(nm, "occluded") == 0 && C->s->model == MODEL_KZ) {
+        if (ctx == CTX_OUTPUT) return emit(C, e, I_OCCROW, 1, 1, 1);
+        return cerr(C, e, GCUT_EPARSE, "'occluded' (model kz) can only be used in an output%s", "");
     }
     if (strcmp(nm, "a") == 0 || strcmp(nm, "b") == 0) {
         if (ctx != CTX_SMOOTH) {
@@ -963,6 +968,9 @@ static void exec(gcut_spec *s, gcut__prog *p, ectx *cx, int level)
         case I_Z: o[0] = (float)cx->z; break;
         case I_LABEL: o[0] = cx->label; break;
         case I_LABROW: memcpy(o, cx->labrow + x0, (size_t)nx * sizeof(float)); break;
+        case I_OCCROW:
+            for (x = 0; x < nx; x++) o[x] = cx->occrow ? cx->occrow[x0 + x] : 0.0f;
+            break;
         case I_VA: o[0] = cx->a; break;
         case I_VB: o[0] = cx->b; break;
         case I_DIST: o[0] = cx->dist; break;
@@ -1453,8 +1461,9 @@ gcut_status gcut__eval_output(gcut_spec *s, int k, const int *labels, float *dst
     float *lab;
     ectx c;
     size_t i;
+    /* multi-view models: label index -1 = occluded / undetermined (value -1) */
     if (k < 0) {
-        for (i = 0; i < s->n_sites; i++) dst[i] = (float)s->labval[labels[i]];
+        for (i = 0; i < s->n_sites; i++) dst[i] = labels[i] < 0 ? -1.0f : (float)s->labval[labels[i]];
         return GCUT_OK;
     }
     p = gcut__prog_compile(s, s->out[k].e, CTX_OUTPUT, 0, &st);
@@ -1468,11 +1477,14 @@ gcut_status gcut__eval_output(gcut_spec *s, int k, const int *labels, float *dst
     memset(&c, 0, sizeof c);
     c.s = s;
     c.labrow = lab;
+    c.occrow = NULL;
     for (z = 0; z < s->D; z++)
         for (y = 0; y < s->H; y++) {
             size_t base = ((size_t)z * s->H + y) * (size_t)W;
             const float *r;
-            for (x = 0; x < W; x++) lab[x] = (float)s->labval[labels[base + x]];
+            for (x = 0; x < W; x++)
+                lab[x] = labels[base + x] < 0 ? -1.0f : (float)s->labval[labels[base + x]];
+            c.occrow = s->occ ? s->occ + base : NULL;
             c.y = y; c.z = z; c.x0 = 0; c.n = W;
             exec(s, p, &c, 1);
             r = BUF(p, p->root);

@@ -45,6 +45,11 @@ typedef struct sp_input {
     float *bt_lo[2], *bt_hi[2]; /* BT intervals, [0]: 2 neighbours, [1]: 4  */
     float *bt_val;            /* row-planar copy of the samples for bt()   */
     int n_views;              /* cameras: views bound                      */
+    int optional;             /* declared 'optional': need not be bound     */
+    float **vimg;             /* cameras: n_views images (owned), vw x vh x vc */
+    double *vP;               /* cameras: 12 per view, row-major 3x4 P      */
+    int v_cap, vc;
+    gcut_index vw, vh;
 } sp_input;
 
 typedef struct sp_param {
@@ -73,7 +78,7 @@ typedef struct sp_fix {
 
 #define MODEL_LABELING 1
 #define MODEL_BINARY   2
-#define MODEL_KZ       3 /* reserved for the multi-view models (issue 5) */
+#define MODEL_KZ       3 /* multi-view models (spec_views.c)                */
 #define MODEL_MULTICAM 4
 #define MODEL_ROY      5
 
@@ -116,6 +121,7 @@ struct gcut_spec {
     int built;
     int costs_big;             /* some data cost > GCUT_SPEC_HARD_COST (or inf) */
     /* results */
+    float *occ;                /* model kz: n_sites, 1 = occluded (last run)  */
     float *res_label;
     float *res_out[GCUT_SPEC_MAX_OUTPUTS];
     int has_result;
@@ -181,5 +187,17 @@ gcut_status gcut__spec_check_smooth(gcut_spec *s, int at_load);
 
 /* ---- spec_run.c ------------------------------------------------------------------ */
 gcut_status gcut__spec_optimize(gcut_spec *s, int *labels);
+
+/* ---- spec_views.c (models kz, multicam, roy) ---------------------------------------- */
+#define SPEC_MULTIVIEW(s) ((s)->model == MODEL_KZ || (s)->model == MODEL_MULTICAM || (s)->model == MODEL_ROY)
+#define SPEC_MAX_VIEWS 64
+gcut_status gcut__spec_views_bind(gcut_spec *s, sp_input *in, int view, const gcut_array *im,
+                                  const double P[12]);
+void gcut__spec_views_free(gcut_spec *s, sp_input *in);
+/* load-time checks of the inputs and labels of a multi-view model */
+gcut_status gcut__spec_views_check(gcut_spec *s);
+/* build (after params are resolved): sizes, labels, Roy's cost volume */
+gcut_status gcut__spec_views_build(gcut_spec *s);
+gcut_status gcut__spec_views_optimize(gcut_spec *s, int *labels);
 
 #endif /* GCUT_SPEC_INTERNAL_H */

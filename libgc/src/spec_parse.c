@@ -568,6 +568,7 @@ static int st_input(parser *P)
         in->bits = (int)P->t.num;
         next(P);
     }
+    if (is_kw(P, "optional")) { in->optional = 1; next(P); }
     in->doc = opt_doc(P);
     if (in->doc == NULL) return -1;
     s->n_in++;

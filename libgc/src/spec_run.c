@@ -184,6 +184,7 @@ gcut_status gcut__spec_optimize(gcut_spec *s, int *labels)
 {
     if (s->model == MODEL_BINARY) return run_binary(s, labels);
     if (s->model == MODEL_LABELING) return run_labeling(s, labels);
+    if (SPEC_MULTIVIEW(s)) return gcut__spec_views_optimize(s, labels);
     return gcut__spec_err(s, GCUT_EUNSUPPORTED, s->model_line, s->model_col,
                           "this model is not implemented in this build yet%s", "");
 }

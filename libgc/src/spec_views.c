@@ -1,0 +1,398 @@
+/*
+ * spec_views.c -- the multi-view models of the .gce language (docs/dsl.md,
+ * "Multi-view models"):
+ *   model kz       -- Kolmogorov-Zabih occlusion stereo, algorithm II (thesis
+ *                     sec. 4.3.2) on two rectified images: gcut_scene_kz2;
+ *   model multicam -- multi-camera reconstruction with visibility, algorithm I
+ *                     (sec. 4.3.1) on a rectified camera set: gcut_scene_multicam;
+ *   model roy      -- Roy-Cox exact n-camera stereo (Roy 1999): variance cost of
+ *                     eq. 3 (gcut_roy_cost_rectified) + one max-flow (gcut_roy_solve),
+ *                     on a rectified camera set or a left/right pair.
+ * The model parameters are the spec's parameters of reserved names (K, lambda,
+ * cycles, seed, truncation, power, contrast, fill, pairs, smoothness); a negative
+ * value means "unset" (the model's default, e.g. the heuristics of sec. 4.5.2).
+ */
+#include <string.h>
+#include <math.h>
+#include "spec_internal.h"
+
+static const char *model_name(const gcut_spec *s)
+{
+    return s->model == MODEL_KZ ? "kz" : s->model == MODEL_MULTICAM ? "multicam" : "roy";
+}
+
+static int is_image(int kind) { return kind == GCUT_SPEC_IN_GRAY || kind == GCUT_SPEC_IN_RGB; }
+
+/* ---- camera-set storage ---------------------------------------------------------- */
+void gcut__spec_views_free(gcut_spec *s, sp_input *in)
+{
+    int v;
+    size_t n = (size_t)in->vw * (size_t)in->vh * (size_t)in->vc;
+    if (in->vimg != NULL) {
+        for (v = 0; v < in->n_views; v++) gcut__free(&s->mem, in->vimg[v], n * sizeof(float));
+        gcut__free(&s->mem, in->vimg, (size_t)in->v_cap * sizeof(float *));
+    }
+    gcut__free(&s->mem, in->vP, (size_t)in->v_cap * 12 * sizeof(double));
+    in->vimg = NULL; in->vP = NULL;
+    in->v_cap = 0; in->n_views = 0; in->vw = in->vh = 0; in->vc = 0;
+}
+
+gcut_status gcut__spec_views_bind(gcut_spec *s, sp_input *in, int view, const gcut_array *im,
+                                  const double P[12])
+{
+    size_t n, k;
+    float *d;
+    int i;
+    if (view < 0 || view > in->n_views)
+        return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "input '%s': view %d bound before view %d (bind views in order 0, 1, ...)",
+                              in->name, view, in->n_views);
+    if (view >= SPEC_MAX_VIEWS)
+        return gcut__spec_err(s, GCUT_ELIMIT, 0, 0, "input '%s': more than %d views", in->name, SPEC_MAX_VIEWS);
+    if (im->w <= 0 || im->h <= 0 || im->d != 1 || im->data == NULL)
+        return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "input '%s' view %d: empty or not a 2-D image", in->name, view);
+    if (im->c != 1 && im->c != 3)
+        return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "input '%s' view %d has %d channels (1 or 3)", in->name, view, im->c);
+    if (in->n_views > 0 && !(in->n_views == 1 && view == 0) &&
+        (im->w != in->vw || im->h != in->vh || im->c != in->vc)) {
+        char b[300];
+        gcut__format(b, sizeof b, "input '%s' view %d is %ldx%ld with %d channel(s) but view 0 is %ldx%ld with %d",
+                     in->name, view, (long)im->w, (long)im->h, im->c, (long)in->vw, (long)in->vh, in->vc);
+        return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "%s", b);
+    }
+    if (P != NULL)
+        for (i = 0; i < 12; i++)
+            if (!(P[i] - P[i] == 0))
+                return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "input '%s' view %d: P has a non-finite entry", in->name, view);
+    if (gcut__mul_size((size_t)im->w, (size_t)im->h, &n) || gcut__mul_size(n, (size_t)im->c, &n) ||
+        gcut__mul_size(n, sizeof(float), &k) || n > (size_t)GCUT_INDEX_MAX)
+        return gcut__spec_err(s, GCUT_EOVERFLOW, 0, 0, "input '%s' view %d is too large", in->name, view);
+    for (k = 0; k < n; k++)
+        if (!(im->data[k] - im->data[k] == 0))
+            return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "input '%s' view %d has a non-finite sample", in->name, view);
+    if (view == 0 && in->n_views > 0) gcut__spec_views_free(s, in); /* a new set */
+    if (in->v_cap == 0) {
+        in->vimg = (float **)gcut__alloc(&s->mem, SPEC_MAX_VIEWS * sizeof(float *));
+        in->vP = (double *)gcut__alloc(&s->mem, SPEC_MAX_VIEWS * 12 * sizeof(double));
+        if (in->vimg == NULL || in->vP == NULL) {
+            gcut__free(&s->mem, in->vimg, SPEC_MAX_VIEWS * sizeof(float *));
+            gcut__free(&s->mem, in->vP, SPEC_MAX_VIEWS * 12 * sizeof(double));
+            in->vimg = NULL; in->vP = NULL;
+            return gcut__spec_err(s, GCUT_ENOMEM, 0, 0, "out of memory binding '%s'", in->name);
+        }
+        in->v_cap = SPEC_MAX_VIEWS;
+    }
+    d = (float *)gcut__alloc(&s->mem, n * sizeof(float));
+    if (d == NULL) return gcut__spec_err(s, GCUT_ENOMEM, 0, 0, "out of memory binding '%s' view %d", in->name, view);
+    memcpy(d, im->data, n * sizeof(float));
+    if (view < in->n_views) gcut__free(&s->mem, in->vimg[view], n * sizeof(float));
+    in->vimg[view] = d;
+    if (P != NULL) memcpy(in->vP + 12 * view, P, 12 * sizeof(double));
+    else {
+        static const double I0[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+        memcpy(in->vP + 12 * view, I0, sizeof I0);
+    }
+    in->vw = im->w; in->vh = im->h; in->vc = im->c;
+    if (view == in->n_views) in->n_views++;
+    in->bound = 1;
+    return GCUT_OK;
+}
+
+/* P = c [I | (ox, oy, 0)] -> ox, oy; 0 if P is not of that form. */
+static int rectified_offset(const double *P, double *ox, double *oy)
+{
+    double c = P[0], tol = 1e-9 * fabs(c);
+    int r, k;
+    if (c == 0) return 0;
+    for (r = 0; r < 3; r++)
+        for (k = 0; k < 3; k++)
+            if (fabs(P[4 * r + k] - (r == k ? c : 0.0)) > tol) return 0;
+    if (fabs(P[11]) > tol) return 0;
+    *ox = P[3] / c; *oy = P[7] / c;
+    return 1;
+}
+
+/* ---- load-time checks ------------------------------------------------------------- */
+gcut_status gcut__spec_views_check(gcut_spec *s)
+{
+    int i, images = 0, cams = 0;
+    const char *m = model_name(s);
+    for (i = 0; i < s->n_in; i++) {
+        const sp_input *in = &s->in[i];
+        if (in->kind == GCUT_SPEC_IN_CAMERAS) {
+            if (s->model == MODEL_KZ)
+                return gcut__spec_err(s, GCUT_EPARSE, in->line, in->col,
+                                      "model kz takes two images (left, right), not a camera set ('%s')", in->name);
+            if (++cams > 1)
+                return gcut__spec_err(s, GCUT_EPARSE, in->line, in->col,
+                                      "model %s takes one camera set; '%s' is a second one", m, in->name);
+        } else if (is_image(in->kind)) {
+            if (s->model == MODEL_MULTICAM)
+                return gcut__spec_err(s, GCUT_EPARSE, in->line, in->col,
+                                      "model multicam takes one camera set input (cameras), not an image ('%s')", in->name);
+            if (++images > 2)
+                return gcut__spec_err(s, GCUT_EPARSE, in->line, in->col,
+                                      "model %s takes two images (left, right); '%s' is a third", m, in->name);
+        } else {
+            return gcut__spec_err(s, GCUT_EPARSE, in->line, in->col,
+                                  "model %s takes gray/rgb images or a camera set, not %s input '%s'", m,
+                                  in->kind == GCUT_SPEC_IN_VOLUME ? "a volume" : "a seeds", in->name);
+        }
+    }
+    if (s->model == MODEL_KZ && images != 2)
+        return gcut__spec_err(s, GCUT_EPARSE, s->model_line, s->model_col,
+                              "model kz needs two image inputs (reference first), the spec has %d", images);
+    if (s->model == MODEL_MULTICAM && cams != 1)
+        return gcut__spec_err(s, GCUT_EPARSE, s->model_line, s->model_col,
+                              "model multicam needs a camera set input (input NAME : cameras)%s", "");
+    if (s->model == MODEL_ROY && cams == 0 && images != 2)
+        return gcut__spec_err(s, GCUT_EPARSE, s->model_line, s->model_col,
+                              "model roy needs a camera set input or two image inputs%s", "");
+    if (s->data || s->smooth || s->weight || s->n_fix) {
+        const gcut__sx *e = s->data ? s->data : s->smooth ? s->smooth : s->weight ? s->weight : s->fix[0].value;
+        return gcut__spec_err(s, GCUT_EPARSE, e->line, e->col,
+                              "model %s has its own energy: no data/smooth/weight/fix terms", m);
+    }
+    if (s->nbh != 0 && s->nbh != 4)
+        return gcut__spec_err(s, GCUT_EPARSE, s->nbh_line, s->nbh_col,
+                              "model %s uses 4-neighbours%s", m, "");
+    return GCUT_OK;
+}
+
+/* ---- build --------------------------------------------------------------------------- */
+static const sp_param *param(const gcut_spec *s, const char *name)
+{
+    int i;
+    for (i = 0; i < s->n_par; i++) if (strcmp(s->par[i].name, name) == 0) return &s->par[i];
+    return NULL;
+}
+
+/* The views of the run: n, images, offsets (2 per view), size, channels. */
+typedef struct views {
+    int n, ref, c;
+    const float *img[SPEC_MAX_VIEWS];
+    double off[2 * SPEC_MAX_VIEWS];
+} views;
+
+static gcut_status gather(gcut_spec *s, views *V)
+{
+    int i, cam = -1, im[2], ni = 0, v;
+    const char *m = model_name(s);
+    memset(V, 0, sizeof *V);
+    for (i = 0; i < s->n_in; i++) {
+        if (s->in[i].kind == GCUT_SPEC_IN_CAMERAS) cam = i;
+        else if (ni < 2) im[ni++] = i;
+    }
+    if (cam >= 0 && (s->in[cam].n_views > 0 || ni < 2 ||
+                     !(s->in[im[0]].bound || s->in[im[1]].bound))) {
+        sp_input *in = &s->in[cam];
+        if (in->n_views < 2)
+            return gcut__spec_err(s, GCUT_EMISUSE, in->line, in->col,
+                                  "model %s: camera set '%s' has %d view(s) bound (needs 2 or more)%s", m,
+                                  in->name, in->n_views,
+                                  s->model == MODEL_ROY && ni == 2 ? "; or bind the two images instead" : "");
+        V->n = in->n_views; V->c = in->vc; V->ref = -1;
+        s->W = in->vw; s->H = in->vh;
+        for (v = 0; v < V->n; v++) {
+            double ox, oy;
+            char b[300];
+            const double *P = in->vP + 12 * v;
+            if (!rectified_offset(P, &ox, &oy)) {
+                gcut__format(b, sizeof b, "model %s: view %d of '%s' is not a rectified camera c [I | (ox, oy, 0)] "
+                             "(P row 1: %g %g %g %g); general cameras: gcut roy", m, v, in->name, P[0], P[1], P[2], P[3]);
+                return gcut__spec_err(s, GCUT_EUNSUPPORTED, in->line, in->col, "%s", b);
+            }
+            if (s->model == MODEL_MULTICAM && oy != 0) {
+                gcut__format(b, sizeof b, "model multicam: view %d of '%s' has a vertical offset %g (views must share rows)",
+                             v, in->name, oy);
+                return gcut__spec_err(s, GCUT_EUNSUPPORTED, in->line, in->col, "%s", b);
+            }
+            if (ox == 0 && oy == 0 && V->ref < 0) V->ref = v;
+            V->off[2 * v] = ox; V->off[2 * v + 1] = oy;
+            V->img[v] = in->vimg[v];
+        }
+        if (V->ref < 0)
+            return gcut__spec_err(s, GCUT_EINVAL, in->line, in->col,
+                                  "model %s: no view of '%s' is the reference (offset 0 0)", m, in->name);
+        return GCUT_OK;
+    }
+    for (i = 0; i < 2; i++)
+        if (!s->in[im[i]].bound)
+            return gcut__spec_err(s, GCUT_EMISUSE, s->in[im[i]].line, s->in[im[i]].col,
+                                  "input '%s' is not bound", s->in[im[i]].name);
+    {
+        const gcut_array *a = &s->in[im[0]].arr, *b = &s->in[im[1]].arr;
+        if (a->w != b->w || a->h != b->h || a->c != b->c)
+            return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "inputs '%s' and '%s' differ in size or channels",
+                                  s->in[im[0]].name, s->in[im[1]].name);
+        V->n = 2; V->ref = 0; V->c = a->c;
+        V->img[0] = a->data; V->img[1] = b->data;
+        V->off[0] = 0; V->off[1] = 0; V->off[2] = -1; V->off[3] = 0; /* right pixel = x - d */
+        s->W = a->w; s->H = a->h;
+    }
+    return GCUT_OK;
+}
+
+gcut_status gcut__spec_views_build(gcut_spec *s)
+{
+    views V;
+    gcut_status st;
+    int l;
+    size_t n;
+    char eb[GCUT_ERRMSG_SIZE];
+    for (l = 0; l < s->L; l++)
+        if (s->labval[l] != l)
+            return gcut__spec_err(s, GCUT_EINVAL, s->lab_line, s->lab_col,
+                                  "model %s needs the labels 0 .. N-1 in steps of 1 (disparities)", model_name(s));
+    st = gather(s, &V);
+    if (st != GCUT_OK) return st;
+    s->D = 1;
+    s->n_sites = (size_t)s->W * (size_t)s->H;
+    if (s->model != MODEL_ROY) return GCUT_OK;
+    if (gcut__mul_size(s->n_sites, (size_t)s->L, &n) || gcut__mul_size(n, sizeof(float), &n))
+        return gcut__spec_err(s, GCUT_EOVERFLOW, 0, 0, "cost volume too large%s", "");
+    s->costs = (float *)gcut__alloc(&s->mem, n);
+    if (s->costs == NULL)
+        return gcut__spec_err(s, GCUT_ENOMEM, 0, 0, "out of memory (cost volume of %lu sites x %d labels)",
+                              (unsigned long)s->n_sites, s->L);
+    s->n_costs = n / sizeof(float);
+    eb[0] = '\0';
+    st = gcut_roy_cost_rectified(V.n, V.img, s->W, s->H, V.c, V.off, s->L, NULL, s->costs, s->n_costs,
+                                 eb, sizeof eb);
+    if (st != GCUT_OK) return gcut__spec_err(s, st, s->model_line, s->model_col, "roy cost: %s", eb);
+    return GCUT_OK;
+}
+
+/* ---- optimize ------------------------------------------------------------------------- */
+static gcut_status scene_option(gcut_spec *s, gcut_scene *sc, const char *name, int option)
+{
+    const sp_param *p = param(s, name);
+    gcut_status st;
+    if (p == NULL || p->value < 0) return GCUT_OK;
+    st = gcut_scene_set_option(sc, option, p->value);
+    if (st != GCUT_OK)
+        return gcut__spec_err(s, st, p->line, p->col, "parameter '%s' = %g: %s", name, p->value,
+                              gcut_scene_errmsg(sc));
+    return GCUT_OK;
+}
+
+static gcut_status pairs_option(gcut_spec *s, gcut_scene *sc)
+{
+    const sp_param *p = param(s, "pairs");
+    const char *c;
+    int idx, k = 0, code;
+    size_t len;
+    if (p == NULL) return GCUT_OK;
+    if (p->type != GCUT_SPEC_P_CHOICE)
+        return gcut__spec_err(s, GCUT_EPARSE, p->line, p->col, "parameter 'pairs' must be a choice (adjacent|all|star)%s", "");
+    idx = (int)p->value;
+    c = p->choices;
+    while (k < idx && c != NULL) { c = strchr(c, '|'); if (c) c++; k++; }
+    if (c == NULL) return gcut__spec_err(s, GCUT_ERANGE, p->line, p->col, "parameter 'pairs': bad choice%s", "");
+    len = strcspn(c, "|");
+    if (len == 8 && strncmp(c, "adjacent", 8) == 0) code = GCUT_PAIRS_ADJACENT;
+    else if (len == 3 && strncmp(c, "all", 3) == 0) code = GCUT_PAIRS_ALL;
+    else if (len == 4 && strncmp(c, "star", 4) == 0) code = GCUT_PAIRS_STAR;
+    else return gcut__spec_err(s, GCUT_EPARSE, p->line, p->col,
+                               "parameter 'pairs': choices are adjacent, all, star%s", "");
+    if (gcut_scene_set_option(sc, GCUT_SCENE_PAIRS, code) != GCUT_OK)
+        return gcut__spec_err(s, GCUT_EINVAL, p->line, p->col, "pairs: %s", gcut_scene_errmsg(sc));
+    return GCUT_OK;
+}
+
+static gcut_status run_scene(gcut_spec *s, const views *V, int *labels)
+{
+    gcut_scene *sc = NULL;
+    gcut_status st = GCUT_OK;
+    unsigned char *bytes[SPEC_MAX_VIEWS];
+    const unsigned char *cb[SPEC_MAX_VIEWS];
+    double soff[SPEC_MAX_VIEWS], e = 0, v;
+    size_t n = s->n_sites, nb = n * (size_t)V->c, k;
+    int i, *all = NULL;
+    unsigned char *occ = NULL;
+    memset(bytes, 0, sizeof bytes);
+    for (i = 0; i < V->n; i++) {
+        bytes[i] = (unsigned char *)gcut__alloc(&s->mem, nb);
+        if (bytes[i] == NULL) { st = gcut__spec_err(s, GCUT_ENOMEM, 0, 0, "out of memory (views)%s", ""); goto out; }
+        for (k = 0; k < nb; k++) {
+            double x = floor(V->img[i][k] + 0.5);
+            bytes[i][k] = (unsigned char)(x < 0 ? 0 : x > 255 ? 255 : x);
+        }
+        cb[i] = bytes[i];
+        soff[i] = V->off[2 * i];
+    }
+    st = gcut_scene_create(&sc, V->n, (int)s->W, (int)s->H, V->c, cb, soff, s->L, &s->mem.a);
+    if (st != GCUT_OK) {
+        st = gcut__spec_err(s, st, s->model_line, s->model_col, "scene: %s",
+                            sc ? gcut_scene_errmsg(sc) : gcut_strerror(st));
+        goto out;
+    }
+    if ((st = scene_option(s, sc, "K", GCUT_SCENE_K)) != GCUT_OK) goto out;
+    if ((st = scene_option(s, sc, "lambda", GCUT_SCENE_LAMBDA)) != GCUT_OK) goto out;
+    if ((st = scene_option(s, sc, "cycles", GCUT_SCENE_CYCLES)) != GCUT_OK) goto out;
+    if ((st = scene_option(s, sc, "seed", GCUT_SCENE_SEED)) != GCUT_OK) goto out;
+    if ((st = scene_option(s, sc, "truncation", GCUT_SCENE_TRUNC)) != GCUT_OK) goto out;
+    if ((st = scene_option(s, sc, "power", GCUT_SCENE_DATA_POWER)) != GCUT_OK) goto out;
+    if ((st = scene_option(s, sc, "contrast", GCUT_SCENE_EDGE_THRESH)) != GCUT_OK) goto out;
+    if (s->model == MODEL_KZ) {
+        if ((st = scene_option(s, sc, "fill", GCUT_SCENE_FILL)) != GCUT_OK) goto out;
+        occ = (unsigned char *)gcut__alloc(&s->mem, n);
+        s->occ = (float *)gcut__alloc(&s->mem, n * sizeof(float));
+        if (occ == NULL || s->occ == NULL) { st = gcut__spec_err(s, GCUT_ENOMEM, 0, 0, "out of memory%s", ""); goto out; }
+        st = gcut_scene_kz2(sc, labels, occ, &e);
+        if (st != GCUT_OK && st != GCUT_ECANCELLED) {
+            st = gcut__spec_err(s, st, s->model_line, s->model_col, "kz: %s", gcut_scene_errmsg(sc));
+            goto out;
+        }
+        for (k = 0; k < n; k++) s->occ[k] = occ[k] ? 1.0f : 0.0f;
+    } else {
+        if ((st = pairs_option(s, sc)) != GCUT_OK) goto out;
+        all = (int *)gcut__alloc(&s->mem, n * (size_t)V->n * sizeof(int));
+        if (all == NULL) { st = gcut__spec_err(s, GCUT_ENOMEM, 0, 0, "out of memory%s", ""); goto out; }
+        st = gcut_scene_multicam(sc, all, &e);
+        if (st != GCUT_OK && st != GCUT_ECANCELLED) {
+            st = gcut__spec_err(s, st, s->model_line, s->model_col, "multicam: %s", gcut_scene_errmsg(sc));
+            goto out;
+        }
+        memcpy(labels, all + (size_t)V->ref * n, n * sizeof(int));
+    }
+    s->energy = e;
+    if (gcut_scene_stat(sc, GCUT_SCENE_STAT_CYCLES, &v) == GCUT_OK) s->cycles = v;
+out:
+    if (st != GCUT_OK && st != GCUT_ECANCELLED && s->occ != NULL) {
+        gcut__free(&s->mem, s->occ, n * sizeof(float));
+        s->occ = NULL;
+    }
+    gcut__free(&s->mem, occ, n);
+    gcut__free(&s->mem, all, n * (size_t)V->n * sizeof(int));
+    for (i = 0; i < V->n; i++) gcut__free(&s->mem, bytes[i], nb);
+    gcut_scene_free(sc);
+    return st;
+}
+
+static gcut_status run_roy(gcut_spec *s, int *labels)
+{
+    const sp_param *p = param(s, "smoothness");
+    double K = p ? p->value : 0, e = 0;
+    gcut_index dims[2];
+    gcut_status st;
+    char eb[GCUT_ERRMSG_SIZE];
+    if (!(K >= 0))
+        return gcut__spec_err(s, GCUT_ERANGE, p->line, p->col, "parameter 'smoothness' = %g must be >= 0", K);
+    dims[0] = s->W; dims[1] = s->H;
+    eb[0] = '\0';
+    st = gcut_roy_solve(dims, s->L, s->costs, s->n_costs, K, NULL, 0, labels, s->n_sites, &e, eb, sizeof eb);
+    if (st != GCUT_OK) return gcut__spec_err(s, st, s->model_line, s->model_col, "roy: %s", eb);
+    s->energy = e;
+    s->cycles = 1;
+    return GCUT_OK;
+}
+
+gcut_status gcut__spec_views_optimize(gcut_spec *s, int *labels)
+{
+    views V;
+    gcut_status st;
+    if (s->model == MODEL_ROY) return run_roy(s, labels);
+    st = gather(s, &V);
+    if (st != GCUT_OK) return st;
+    return run_scene(s, &V, labels);
+}
