@@ -44,10 +44,12 @@ typedef struct gcut_mrf gcut_mrf;
                                   xorshift generator seeded with this value (0..2^32-1):
                                   same seed, same run, on every platform.                */
 #define GCUT_MRF_FALLBACK    3 /* GCUT_FALLBACK_* (default GCUT_FALLBACK_NONE)          */
-#define GCUT_MRF_REUSE_FLOW  4 /* accepted for compatibility; the graph's memory is always
-                                  reused between moves (gcut_graph_reset).  Flow reuse
-                                  across moves does not pay for expansion/swap (the move
-                                  graphs change structure), so this is currently a no-op. */
+#define GCUT_MRF_REUSE_FLOW  4 /* 1 (default): on the grid path, expansion keeps one residual
+                                  graph and its search trees per label and re-solves it
+                                  from the previous flow after the label changes of the
+                                  other moves (Kohli-Torr dynamic cuts), if all of them fit
+                                  in 2 GiB; 0: every move is solved from scratch.  The
+                                  general path always reuses the graph's memory only.    */
 #define GCUT_MRF_GRID_SOLVER 5 /* 1 (default): expansion on a set_grid neighbourhood (with
                                   no extra pairs) uses the library's grid max-flow (BK on
                                   implicit grid arcs, no adjacency lists); 0: the general
