@@ -1,6 +1,7 @@
 # mk/dsl.mk -- the .gce energy language (libgc/src/spec_*.c): tests and benchmarks.
 #   make test-dsl            unit tests with oracles, golden good/bad specs, fuzz corpus replay,
 #                            multi-view models vs their C APIs (test_multiview)
+#   make test-dsl-cli        gcut run with the multi-view specs (tests/dsl/cli_multiview.sh)
 #   make test-dsl-sanitize   the same under ASan+UBSan, and valgrind on the unit tests
 #   make bench-dsl           DSL cost evaluation vs the hand-written C reference (not in make test)
 #   GOLDEN_UPDATE=1 tests/dsl/run_golden.sh build/tests/dsl_tool   rewrite the golden files
@@ -49,6 +50,11 @@ test-dsl: $(BUILD)/tests/test_dsl $(BUILD)/tests/dsl_tool $(BUILD)/tests/fuzz_sp
 	tests/dsl/run_golden.sh $(BUILD)/tests/dsl_tool
 	$(BUILD)/tests/fuzz_spec_replay tests/fuzz/corpus/fuzz_spec
 
+# gcut run with energies/stereo-kz.gce, multicam.gce, roy.gce on a generated scene
+.PHONY: test-dsl-cli
+test-dsl-cli: $(BUILD)/bin/gcut
+	tests/dsl/cli_multiview.sh $(BUILD)/bin/gcut
+
 test-dsl-sanitize: $(BUILD)/tests/test_dsl_san $(BUILD)/tests/dsl_tool_san \
                    $(BUILD)/tests/fuzz_spec_replay_san $(BUILD)/tests/test_dsl \
                    $(BUILD)/tests/test_multiview_san $(BUILD)/tests/test_multiview
@@ -69,5 +75,5 @@ bench-dsl: $(BUILD)/bin/dsl_speed_ref
 
 ALL_TARGETS += $(BUILD)/tests/test_dsl $(BUILD)/tests/dsl_tool $(BUILD)/tests/fuzz_spec_replay \
                $(BUILD)/tests/test_multiview
-TEST_TARGETS += test-dsl
+TEST_TARGETS += test-dsl test-dsl-cli
 SANITIZE_TARGETS += test-dsl-sanitize

@@ -3,6 +3,7 @@
 
   scripts/eval_scene.py kz2 [--data ../shared/data] [--lib build/lib/libgcut.so] [--sets tsukuba,venus,teddy]
   scripts/eval_scene.py multicam [--pairs adjacent|all]
+  scripts/eval_scene.py kz2 --via-spec     the same through energies/stereo-kz.gce (gcut run)
 
 kz2: algorithm II on stereo/<set>/imL.png, imR.png; prints a Markdown table with
 the Middlebury v2 bad-pixel rates (|d - d_true| > 1) on the nonocc and all masks
@@ -15,7 +16,7 @@ multicam: algorithm I on multiview/tsukuba (row 3, five views, reference col3):
 with known truth (sec. 4.5.5).
 Outputs (disparity PNGs) go to build/scene/ (or --out).
 """
-import argparse, ctypes, os, sys, time
+import argparse, ctypes, os, subprocess, sys, tempfile, time
 import numpy as np
 from PIL import Image
 
@@ -94,6 +95,22 @@ def gray(path):
     return np.asarray(Image.open(path).convert("L")).astype(np.float64)
 
 
+def spec_kz2(args, d, ndisp, fill):
+    """--via-spec: energies/stereo-kz.gce through `gcut run` (defaults, scale 1)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out, mask = os.path.join(tmp, "d.png"), os.path.join(tmp, "o.png")
+        cmd = [args.gcut, "run", "energies/stereo-kz.gce", "left=" + os.path.join(d, "imL.png"),
+               "right=" + os.path.join(d, "imR.png"), "--set", "disparities=%d" % ndisp,
+               "--set", "scale=1", "--set", "fill=%d" % fill, "-o", out, "--mask", mask]
+        last = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.strip().split("\n")[-1]
+        kv = dict(f.split("=", 1) for f in last.split())
+        occ = gray(mask) > 0
+        disp = gray(out).astype(np.int32)
+        disp[occ & (fill == 0)] = -1
+        nan = float("nan")
+        return disp, occ, float(kv["energy"]), float(kv["seconds"]), nan, nan, nan, -1
+
+
 def run_kz2(args, lib):
     rows = []
     os.makedirs(args.out, exist_ok=True)
@@ -108,6 +125,9 @@ def run_kz2(args, lib):
         res = {}
         for fill in ((1,) if args.quick else (1, 0)):
             opts["FILL"] = fill
+            if args.via_spec:
+                res[fill] = spec_kz2(args, d, ndisp, fill)
+                continue
             sc = Scene(lib, [L, R], [0.0, -1.0], ndisp, opts)
             t0 = time.time()
             disp, occ, energy = sc.kz2()
@@ -180,6 +200,9 @@ def main():
     ap.add_argument("--pairs", default="star,all", help="comma list of star, all, adjacent")
     ap.add_argument("--out", default="build/scene")
     ap.add_argument("--quick", action="store_true", help="kz2: skip the occlusion (fill off) run")
+    ap.add_argument("--via-spec", action="store_true",
+                    help="kz2: run energies/stereo-kz.gce with its defaults through gcut run (--gcut)")
+    ap.add_argument("--gcut", default="build/bin/gcut")
     ap.add_argument("--set", action="append", default=[], help="OPTION=VALUE, e.g. K=20 DATA_POWER=1")
     args = ap.parse_args()
     args.opt = {}
