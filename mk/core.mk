@@ -94,3 +94,19 @@ SANITIZE_TARGETS += test-core-sanitize
 $(BUILD)/tests/bench_core: tests/core/bench_core.c $(LIB_A) $(CORE_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(CORE_TEST_CFLAGS) -o $@ $< $(LIB_A) $(OPT_LIBS) -lm
+
+# gcut_graph_add_grid_edges / gcut_graph_reserve vs gcut_graph_add_edges (random
+# 1-3-D grids and offsets, bad input, OOM), in the default, CSR and 64-bit-id builds.
+$(BUILD)/tests/test_grid_edges: tests/core/test_grid_edges.c tests/core/testutil.h $(LIB_A) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_CFLAGS) -o $@ tests/core/test_grid_edges.c $(LIB_A) $(OPT_LIBS) -lm
+
+.PHONY: test-core-grid
+test-core-grid: $(BUILD)/tests/test_grid_edges $(BUILD)/tests/csr/test_grid_edges \
+                $(BUILD)/tests/idx64/test_grid_edges
+	$(BUILD)/tests/test_grid_edges 3000 1
+	$(BUILD)/tests/csr/test_grid_edges 1000 2
+	$(BUILD)/tests/idx64/test_grid_edges 1000 3
+
+ALL_TARGETS += $(BUILD)/tests/test_grid_edges
+TEST_TARGETS += test-core-grid

@@ -90,6 +90,36 @@ GCUT_API gcut_status gcut_graph_add_edges(gcut_graph *g, size_t n, const gcut_in
                                           const gcut_index *j, const double *cap,
                                           const double *rev);
 
+/* Grid edges in one call (PyMaxflow's add_grid_edges, vectorised in C).
+ * The grid is nodes first .. first+n-1 in row-major (C) order of shape[0..ndim)
+ * (ndim 1..3, n = prod(shape), shape[d] >= 0); offsets holds n_offsets
+ * ndim-tuples (offsets[k*ndim + d]), none all zero.  For every offset k and
+ * every grid position p whose neighbour q = p + offset_k is inside the grid
+ * (no wrap-around), an edge first+p -> first+q gets capacity cap[k*n + p] and
+ * the reverse capacity rev[k*n + p] (rev NULL: the same as cap, symmetric).
+ * Entries of positions whose neighbour is outside are never read.
+ * Edge ids: consecutive from edge_count, offset by offset (k = 0 first), inside
+ * an offset in row-major order of p -- the order of the equivalent
+ * gcut_graph_add_edges call, so the ids are those it would give.  With
+ * GCUT_GRID_SKIP_ZERO in flags, pairs with cap == rev == 0 add no edge (and
+ * get no id; the later ones close up): only use it when no caller needs the
+ * ids by that formula.  Everything is checked before anything is added:
+ * GCUT_EINVAL (ndim, shape, NULL arrays, zero offset, unknown flags, NaN or
+ * negative capacity -- the message names offset k and position p),
+ * GCUT_ERANGE (grid nodes not in the graph), GCUT_EOVERFLOW (exactness as
+ * add_edge, index range), GCUT_ELIMIT, GCUT_ENOMEM; the graph is unchanged on
+ * failure.  May be called after a maxflow (the end nodes are marked changed). */
+#define GCUT_GRID_SKIP_ZERO 1
+GCUT_API gcut_status gcut_graph_add_grid_edges(gcut_graph *g, gcut_index first, int ndim,
+                                               const gcut_index *shape, int n_offsets,
+                                               const int *offsets, const double *cap,
+                                               const double *rev, int flags);
+
+/* Reserve memory for `nodes` more nodes and `edges` more edges (adds neither);
+ * later additions up to that size do not reallocate.  GCUT_EINVAL (negative),
+ * GCUT_EOVERFLOW, GCUT_ELIMIT, GCUT_ENOMEM; the graph is unchanged on failure. */
+GCUT_API gcut_status gcut_graph_reserve(gcut_graph *g, gcut_index nodes, gcut_index edges);
+
 /* Add cap_source to the source->i capacity and cap_sink to i->sink.  Before the
  * first maxflow both must be >= 0.  After a maxflow, deltas of either sign are
  * allowed as long as the resulting capacities stay >= 0 (the caller's

@@ -591,6 +591,214 @@ gcut_status gcut_graph_add_edges(gcut_graph *g, size_t n, const gcut_index *i,
     return GCUT_OK;
 }
 
+/* ---- grid edges ---------------------------------------------------------------------
+ * The grid is padded to 3-D (leading axes of size 1).  For offset o, the
+ * positions p with p + o inside form a box [lo, hi) per axis; q - p is the
+ * constant delta.  Validation scans exactly the entries that become edges, then
+ * one reservation, then a loop writing the arcs directly. */
+typedef struct {
+    gcut_index lo[3], hi[3];
+    gcut_index delta;
+} grid_box;
+
+static void grid_offset(int ndim, const int *offsets, int k, long *o)
+{
+    int d;
+    o[0] = o[1] = o[2] = 0;
+    for (d = 0; d < ndim; d++) o[3 - ndim + d] = offsets[(size_t)k * (size_t)ndim + (size_t)d];
+}
+
+/* 0 if no position of the grid sh has its neighbour at offset o inside. */
+static int grid_box_of(const gcut_index *sh, const long *o, grid_box *b)
+{
+    int d;
+    gcut_index stride = 1;
+    b->delta = 0;
+    for (d = 2; d >= 0; d--) {
+        long v = o[d];
+        if (v >= (long)sh[d] || v <= -(long)sh[d]) return 0; /* also an empty axis */
+        b->lo[d] = v < 0 ? (gcut_index)-v : 0;
+        b->hi[d] = v > 0 ? sh[d] - (gcut_index)v : sh[d];
+        b->delta += (gcut_index)v * stride;
+        stride *= sh[d];
+    }
+    return 1;
+}
+
+gcut_status gcut_graph_add_grid_edges(gcut_graph *g, gcut_index first, int ndim,
+                                      const gcut_index *shape, int n_offsets, const int *offsets,
+                                      const double *cap, const double *rev, int flags)
+{
+    static const char what[] = "add_grid_edges";
+    gcut_index sh[3], n, x, y, z, row;
+    long o[3];
+    grid_box b;
+    int d, k, all_int, skip;
+    double nd = 1, total = 0;
+    size_t kn, base;
+    gcut_status st;
+
+    if (g == NULL) return GCUT_EINVAL;
+    if (flags & ~GCUT_GRID_SKIP_ZERO)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "%s: unknown flags 0x%u", what,
+                          (unsigned)flags);
+    skip = (flags & GCUT_GRID_SKIP_ZERO) != 0;
+    if (ndim < 1 || ndim > 3)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "%s: ndim = %d not in 1..3", what, ndim);
+    if (shape == NULL || n_offsets < 0 || (n_offsets > 0 && (offsets == NULL || cap == NULL)))
+        return gcut__fail(g->errmsg, GCUT_EINVAL,
+                          "%s: NULL shape/offsets/cap or n_offsets = %d < 0", what, n_offsets);
+    sh[0] = sh[1] = sh[2] = 1;
+    for (d = 0; d < ndim; d++) {
+        if (shape[d] < 0)
+            return gcut__fail(g->errmsg, GCUT_EINVAL, "%s: shape[%d] = %ld < 0", what, d,
+                              (long)shape[d]);
+        sh[3 - ndim + d] = shape[d];
+        nd *= (double)shape[d];
+    }
+    if (first < 0 || first > g->n_nodes || nd > (double)(g->n_nodes - first))
+        return gcut__fail(g->errmsg, GCUT_ERANGE,
+                          "%s: grid of %.17g nodes from node %ld is not inside [0,%ld)", what, nd,
+                          (long)first, (long)g->n_nodes);
+    for (k = 0; k < n_offsets; k++) {
+        grid_offset(ndim, offsets, k, o);
+        if (o[0] == 0 && o[1] == 0 && o[2] == 0)
+            return gcut__fail(g->errmsg, GCUT_EINVAL, "%s: offset %d is all zero (a loop)", what,
+                              k);
+    }
+    n = sh[0] * sh[1] * sh[2];
+    if (n == 0 || n_offsets == 0) return GCUT_OK;
+    if (gcut__mul_size((size_t)n, (size_t)n_offsets, &kn) != 0)
+        return gcut__fail(g->errmsg, GCUT_EOVERFLOW, "%s: %d x %ld capacities overflow size_t",
+                          what, n_offsets, (long)n);
+
+    all_int = g->all_int;
+    for (k = 0; k < n_offsets; k++) {
+        grid_offset(ndim, offsets, k, o);
+        if (!grid_box_of(sh, o, &b)) continue;
+        base = (size_t)k * (size_t)n;
+        for (z = b.lo[0]; z < b.hi[0]; z++)
+            for (y = b.lo[1]; y < b.hi[1]; y++) {
+                const double *cp, *rp;
+                int bad = 0, frac = 0;
+                gcut_index cnt = 0;
+                row = (z * sh[1] + y) * sh[2];
+                cp = cap + base + (size_t)row;
+                rp = rev != NULL ? rev + base + (size_t)row : cp;
+                /* branch-free scan of a row; the exact culprit is found below */
+                for (x = b.lo[2]; x < b.hi[2]; x++) {
+                    double c = cp[x], r = rp[x];
+                    bad |= !(c >= 0) | !(r >= 0);
+                    cnt += !(c == 0 && r == 0);
+                }
+                if (all_int && !bad)
+                    for (x = b.lo[2]; x < b.hi[2]; x++) {
+                        double c = cp[x], r = rp[x];
+                        frac |= (c != floor(c)) | (r != floor(r)) |
+                                ((c == GCUT_INF ? 0 : c) + (r == GCUT_INF ? 0 : r) >=
+                                 GCUT_EXACT_LIMIT);
+                    }
+                if (bad || frac)
+                    for (x = b.lo[2]; x < b.hi[2]; x++) {
+                        double c = cp[x], r = rp[x];
+                        gcut_index p = row + x;
+                        if (!(c >= 0) || !(r >= 0))
+                            return gcut__fail(g->errmsg, GCUT_EINVAL,
+                                              "%s: offset %d, position %ld (node %ld -> %ld): "
+                                              "capacity %g is negative or NaN",
+                                              what, k, (long)p, (long)(first + p),
+                                              (long)(first + p + b.delta), !(c >= 0) ? c : r);
+                        if (all_int && (!is_int(c) || !is_int(r))) all_int = 0;
+                        if (all_int && (c == GCUT_INF ? 0 : c) + (r == GCUT_INF ? 0 : r) >=
+                                           GCUT_EXACT_LIMIT)
+                            return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
+                                              "%s: offset %d, position %ld (node %ld -> %ld): "
+                                              "integer capacities %.17g + %.17g reach 2^53: "
+                                              "results would not be exact",
+                                              what, k, (long)p, (long)(first + p),
+                                              (long)(first + p + b.delta), c, r);
+                    }
+                total += skip ? (double)cnt : (double)(b.hi[2] - b.lo[2]);
+            }
+    }
+    if (total == 0) return GCUT_OK;
+    if (total > (double)(GCUT_INDEX_MAX - 1))
+        return gcut__fail(g->errmsg, GCUT_EOVERFLOW, "%s: %.17g edges exceed the index range",
+                          what, total);
+    st = reserve_edges(g, (size_t)total, what);
+    if (st != GCUT_OK) return st;
+    g->all_int = all_int;
+
+    for (k = 0; k < n_offsets; k++) {
+        gcut__arc *arcs = g->arcs;
+        gcut__node *nodes = g->nodes;
+        double *ecap = g->ecap;
+        gcut_index e = g->n_edges;
+        grid_offset(ndim, offsets, k, o);
+        if (!grid_box_of(sh, o, &b)) continue;
+        base = (size_t)k * (size_t)n;
+        for (z = b.lo[0]; z < b.hi[0]; z++)
+            for (y = b.lo[1]; y < b.hi[1]; y++) {
+                const double *cp, *rp;
+                row = (z * sh[1] + y) * sh[2];
+                cp = cap + base + (size_t)row;
+                rp = rev != NULL ? rev + base + (size_t)row : cp;
+                if (g->solved || skip) { /* rare: per-edge path (marks, skips) */
+                    for (x = b.lo[2]; x < b.hi[2]; x++) {
+                        if (skip && cp[x] == 0 && rp[x] == 0) continue;
+                        put_edge(g, first + row + x, first + row + x + b.delta, cp[x], rp[x]);
+                    }
+                    e = g->n_edges;
+                    continue;
+                }
+                for (x = b.lo[2]; x < b.hi[2]; x++) {
+                    gcut_index i = first + row + x, j = i + b.delta, a = 2 * e;
+                    double c = cp[x], r = rp[x];
+                    arcs[a].head = j;
+                    arcs[a].r_cap = c;
+                    arcs[a + 1].head = i;
+                    arcs[a + 1].r_cap = r;
+#ifndef GCUT_ARCS_CSR
+                    arcs[a].aux = nodes[i].first;
+                    nodes[i].first = a;
+                    arcs[a + 1].aux = nodes[j].first;
+                    nodes[j].first = a + 1;
+#else
+                    arcs[a].aux = 0;
+                    arcs[a + 1].aux = 0;
+                    nodes[i].first++;
+                    nodes[j].first++;
+#endif
+                    ecap[e] = (c == GCUT_INF) ? r : c;
+                    e++;
+                }
+                g->n_edges = e;
+            }
+    }
+    return GCUT_OK;
+}
+
+gcut_status gcut_graph_reserve(gcut_graph *g, gcut_index nodes, gcut_index edges)
+{
+    gcut_status st;
+    if (g == NULL) return GCUT_EINVAL;
+    if (nodes < 0 || edges < 0)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "reserve: negative count (%ld nodes, %ld edges)",
+                          (long)nodes, (long)edges);
+    if (nodes > GCUT_INDEX_MAX - 2 - g->n_nodes)
+        return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
+                          "reserve: %ld + %ld nodes exceed the index range (%d-bit ids)",
+                          (long)g->n_nodes, (long)nodes, (int)(sizeof(gcut_index) * 8));
+    if ((double)nodes > g->max_nodes - (double)g->n_nodes)
+        return gcut__fail(g->errmsg, GCUT_ELIMIT,
+                          "reserve: %ld + %ld nodes exceed the node limit %.17g",
+                          (long)g->n_nodes, (long)nodes, g->max_nodes);
+    st = grow_array(g, (void **)&g->nodes, &g->node_cap, g->n_nodes + nodes + 1, GCUT_INDEX_MAX,
+                    sizeof(gcut__node), "reserve");
+    if (st != GCUT_OK || edges == 0) return st;
+    return reserve_edges(g, (size_t)edges, "reserve");
+}
+
 /* ---- t-links --------------------------------------------------------------------------
  * Adding (ds, dt) to node i's (source, sink) capacities.  With r = tr_cap,
  * a = max(r,0) + ds and b = max(-r,0) + dt are the new residual t-link
