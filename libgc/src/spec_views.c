@@ -232,6 +232,23 @@ static gcut_status gather(gcut_spec *s, views *V)
     return GCUT_OK;
 }
 
+/* The first node of e naming `name` (an input), or NULL. */
+static const gcut__sx *mentions(const gcut_spec *s, const gcut__sx *e, const char *name, int depth)
+{
+    int k;
+    const gcut__sx *r;
+    if (e == NULL || depth > GCUT_SPEC_MAX_LETS + GCUT_SPEC_MAX_DEPTH) return NULL;
+    if ((e->kind == SX_NAME || e->kind == SX_INDEX || e->kind == SX_CALL) && e->name != NULL) {
+        if (strcmp(e->name, name) == 0) return e;
+        for (k = 0; k < s->n_let; k++)      /* a let naming the input: report the use */
+            if (strcmp(s->let[k].name, e->name) == 0 && mentions(s, s->let[k].e, name, depth + 1))
+                return e;
+    }
+    for (k = 0; k < e->nkid && k < SX_MAXKID; k++)
+        if ((r = mentions(s, e->kid[k], name, depth + 1)) != NULL) return r;
+    return NULL;
+}
+
 gcut_status gcut__spec_views_build(gcut_spec *s)
 {
     views V;
@@ -245,6 +262,21 @@ gcut_status gcut__spec_views_build(gcut_spec *s)
                                   "model %s needs the labels 0 .. N-1 in steps of 1 (disparities)", model_name(s));
     st = gather(s, &V);
     if (st != GCUT_OK) return st;
+    {   /* outputs may read image inputs only when they are bound (not a camera set) */
+        int i, k;
+        for (i = 0; i < s->n_in; i++) {
+            const sp_input *in = &s->in[i];
+            for (k = 0; k < s->n_out; k++) {
+                const gcut__sx *e = mentions(s, s->out[k].e, in->name, 0);
+                if (e != NULL && (in->kind == GCUT_SPEC_IN_CAMERAS || !in->bound ||
+                                  in->arr.w != s->W || in->arr.h != s->H))
+                    return gcut__spec_err(s, GCUT_EINVAL, e->line, e->col,
+                                          "output '%s' reads input '%s', which is %s", s->out[k].name, in->name,
+                                          in->kind == GCUT_SPEC_IN_CAMERAS ? "a camera set" :
+                                          !in->bound ? "not bound" : "not of the reference view's size");
+            }
+        }
+    }
     s->D = 1;
     s->n_sites = (size_t)s->W * (size_t)s->H;
     if (s->model != MODEL_ROY) return GCUT_OK;

@@ -327,6 +327,25 @@ static void test_errors(float *views[NV])
           has(gcut_spec_errmsg(s), "stereo-kz.gce:"), "kz missing right: %d %s", st, gcut_spec_errmsg(s));
     gcut_spec_free(s);
 
+    {   /* an output reading an optional image that is not bound (through a let) */
+        static const char royout[] = "model roy\ninput views : cameras optional\n"
+            "input left : gray optional\ninput right : gray optional\nlabels 0 .. 3\n"
+            "let g = left\noutput o = g * 2\n";
+        int v;
+        s = NULL;
+        st = gcut_spec_parse(&s, royout, sizeof royout - 1, "royout.gce", NULL, &dg);
+        CHECK(st == GCUT_OK, "royout: %s", dg.msg);
+        for (v = 0; s != NULL && v < 2; v++) {
+            P_of(-v, 1, P);
+            CHECK(gcut_spec_bind_view(s, "views", v, &a, P) == GCUT_OK, "%s", gcut_spec_errmsg(s));
+        }
+        st = s ? gcut_spec_run(s, NULL) : GCUT_EINVAL;
+        CHECK(st == GCUT_EINVAL && s && has(gcut_spec_errmsg(s), "royout.gce:7:12") &&
+              has(gcut_spec_errmsg(s), "not bound"), "output of an unbound input: %d %s", st,
+              s ? gcut_spec_errmsg(s) : "");
+        gcut_spec_free(s);
+    }
+
     s = load("energies/roy.gce");
     if (s == NULL) return;
     st = gcut_spec_run(s, NULL);
