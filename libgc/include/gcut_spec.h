@@ -90,6 +90,9 @@ typedef struct gcut_array {
 #define GCUT_SPEC_STAT_SMOOTH_KIND      7 /* GCUT_V_* chosen for the smooth term      */
 #define GCUT_SPEC_STAT_GLOBAL_MIN       8 /* 1 if the optimizer finds the global minimum
                                              (binary model, exact), 0 (expansion/swap) */
+#define GCUT_SPEC_STAT_MODEL_K          9 /* kz, multicam: the K used (set or sec. 4.5.2) */
+#define GCUT_SPEC_STAT_MODEL_LAMBDA    10 /* kz, multicam: the lambda used             */
+#define GCUT_SPEC_STAT_OCCLUDED        11 /* kz: occluded reference pixels (before fill) */
 
 /* ---- parse ------------------------------------------------------------------
  * text[0..len) need not be NUL-terminated; name is used in messages (may be NULL:

@@ -1017,6 +1017,9 @@ GCUT_API gcut_status gcut_spec_stat(const gcut_spec *s, int stat, double *value)
     case GCUT_SPEC_STAT_SITES: *value = (double)s->n_sites; break;
     case GCUT_SPEC_STAT_CYCLES: *value = s->cycles; break;
     case GCUT_SPEC_STAT_SMOOTH_KIND: *value = s->vkind; break;
+    case GCUT_SPEC_STAT_MODEL_K: *value = s->mv_K; break;
+    case GCUT_SPEC_STAT_MODEL_LAMBDA: *value = s->mv_lambda; break;
+    case GCUT_SPEC_STAT_OCCLUDED: *value = s->mv_occluded; break;
     case GCUT_SPEC_STAT_GLOBAL_MIN:
         *value = s->model == MODEL_BINARY || s->model == MODEL_ROY ||
                  (s->optimizer == GCUT_OPT_EXACT && !SPEC_MULTIVIEW(s));

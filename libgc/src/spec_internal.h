@@ -122,6 +122,7 @@ struct gcut_spec {
     int costs_big;             /* some data cost > GCUT_SPEC_HARD_COST (or inf) */
     /* results */
     float *occ;                /* model kz: n_sites, 1 = occluded (last run)  */
+    double mv_K, mv_lambda, mv_occluded; /* multi-view: last run's K, lambda, occlusions */
     float *res_label;
     float *res_out[GCUT_SPEC_MAX_OUTPUTS];
     int has_result;

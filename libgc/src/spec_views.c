@@ -389,6 +389,10 @@ static gcut_status run_scene(gcut_spec *s, const views *V, int *labels)
     }
     s->energy = e;
     if (gcut_scene_stat(sc, GCUT_SCENE_STAT_CYCLES, &v) == GCUT_OK) s->cycles = v;
+    if (gcut_scene_stat(sc, GCUT_SCENE_STAT_K, &v) == GCUT_OK) s->mv_K = v;
+    if (gcut_scene_stat(sc, GCUT_SCENE_STAT_LAMBDA, &v) == GCUT_OK) s->mv_lambda = v;
+    if (s->model == MODEL_KZ && gcut_scene_stat(sc, GCUT_SCENE_STAT_OCCLUDED, &v) == GCUT_OK)
+        s->mv_occluded = v;
 out:
     if (st != GCUT_OK && st != GCUT_ECANCELLED && s->occ != NULL) {
         gcut__free(&s->mem, s->occ, n * sizeof(float));
@@ -423,6 +427,7 @@ gcut_status gcut__spec_views_optimize(gcut_spec *s, int *labels)
 {
     views V;
     gcut_status st;
+    s->mv_K = s->mv_lambda = s->mv_occluded = 0;
     if (s->model == MODEL_ROY) return run_roy(s, labels);
     st = gather(s, &V);
     if (st != GCUT_OK) return st;

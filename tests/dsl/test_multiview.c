@@ -119,6 +119,19 @@ static void test_kz(float *views[NV], double K, double lambda, int fill)
     gcut_scene_set_option(sc, GCUT_SCENE_SEED, 1);
     CHECK(gcut_scene_kz2(sc, disp, occ, &e_api) == GCUT_OK, "kz2: %s", gcut_scene_errmsg(sc));
     gcut_scene_stat(sc, GCUT_SCENE_STAT_K, &k_api);
+    {
+        double ks = -1, ls = -1, os = -1, la = -2, oa = -2;
+        gcut_scene_stat(sc, GCUT_SCENE_STAT_LAMBDA, &la);
+        gcut_scene_stat(sc, GCUT_SCENE_STAT_OCCLUDED, &oa);
+        gcut_spec_stat(s, GCUT_SPEC_STAT_MODEL_K, &ks);
+        gcut_spec_stat(s, GCUT_SPEC_STAT_MODEL_LAMBDA, &ls);
+        gcut_spec_stat(s, GCUT_SPEC_STAT_OCCLUDED, &os);
+        CHECK(ks == k_api && ls == la && os == oa, "kz stats: K %g/%g lambda %g/%g occluded %g/%g",
+              ks, k_api, ls, la, os, oa);
+        for (p = 0, diffs = 0; p < W * H; p++) diffs += occ[p] != 0;
+        CHECK(os == diffs, "occluded stat %g, mask has %d", os, diffs);
+        diffs = 0;
+    }
     CHECK(e_spec == e_api, "kz energy: spec %.17g, API %.17g", e_spec, e_api);
     gcut_spec_output(s, 0, "disparity", &out);
     gcut_spec_output(s, 0, "occlusion", &mask);
