@@ -110,3 +110,12 @@ test-core-grid: $(BUILD)/tests/test_grid_edges $(BUILD)/tests/csr/test_grid_edge
 
 ALL_TARGETS += $(BUILD)/tests/test_grid_edges
 TEST_TARGETS += test-core-grid
+
+$(BUILD)/tests/test_grid_edges_san: tests/core/test_grid_edges.c $(CORE_SRC) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_SAN) -o $@ tests/core/test_grid_edges.c $(CORE_SRC) -lm
+.PHONY: test-core-grid-sanitize
+test-core-grid-sanitize: $(BUILD)/tests/test_grid_edges_san $(BUILD)/tests/test_grid_edges
+	$(BUILD)/tests/test_grid_edges_san 500 5
+	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_grid_edges 200 6
+SANITIZE_TARGETS += test-core-grid-sanitize

@@ -102,6 +102,8 @@ _DECLS = {
     "gcut_graph_edge_count": (c_index, [P]),
     "gcut_graph_add_edge": (st, [P, c_index, c_index, d, d, xp]),
     "gcut_graph_add_edges": (st, [P, sz, P, P, P, P]),
+    "gcut_graph_add_grid_edges": (st, [P, c_index, I, P, I, P, P, P, I]),
+    "gcut_graph_reserve": (st, [P, c_index, c_index]),
     "gcut_graph_add_tweights": (st, [P, c_index, d, d]),
     "gcut_graph_add_tweights_bulk": (st, [P, sz, P, P, P]),
     "gcut_graph_set_edge_capacity": (st, [P, c_index, d, d]),

@@ -184,7 +184,9 @@ class Graph(object):
         the same reverse capacity (else 0).  structure None: 4-connected (2-D)
         / 6-connected (3-D) as in PyMaxflow: vonNeumann_structure(ndim,
         directed=symmetric).  `periodic` (bool or one per axis) wraps borders.
-        Edges are added offset by offset, in one bulk call."""
+        Edges are added offset by offset (edge ids in that order, row-major
+        inside an offset): one gcut_graph_add_grid_edges call when the ids are
+        one row-major run and no offset wraps, else one gcut_graph_add_edges."""
         nodeids = np.asarray(nodeids)
         nd = nodeids.ndim
         shape = nodeids.shape
@@ -207,7 +209,11 @@ class Graph(object):
         offs = [(o, s) for o, s in offs if any(o)]
         if not offs or nodeids.size == 0:
             return
-        ids = as_index(nodeids, "add_grid_edges: nodeids").reshape(shape)
+        ids = as_index(nodeids, "add_grid_edges: nodeids")
+        if self._grid_c and self._add_grid_edges_c(ids, shape, w, offs, per, symmetric):
+            return
+        ids = ids.reshape(shape)
+        # general path (periodic axes, ids not one row-major run, old library):
         # sources per offset = the nodes whose p + o is inside the grid (or wraps,
         # on periodic axes); the edges of all offsets go into one set of arrays
         # and one bulk call (one allocation in the library, no regrowth)
@@ -251,6 +257,35 @@ class Graph(object):
             np.multiply(w[src], sv, out=CC[at:at + m].reshape(sub))
             at += m
         self._add_edges_raw(II, JJ, CC, RR)
+
+    # gcut_graph_add_grid_edges when it applies (tests switch it off to compare)
+    _grid_c = True
+
+    def _add_grid_edges_c(self, ids, shape, w, offs, per, symmetric):
+        """One gcut_graph_add_grid_edges call: needs 1-3 axes, the ids one run of
+        consecutive ids in row-major order, and no wrap-around on an axis an
+        offset moves along.  Same edges, capacities and edge ids as the general
+        path.  Returns False (nothing done) when it does not apply."""
+        nd = len(shape)
+        n = ids.size
+        if not (1 <= nd <= 3) or not _ffi.has("gcut_graph_add_grid_edges"):
+            return False
+        if any(per[ax] and o[ax] != 0 for o, _ in offs for ax in range(nd)):
+            return False
+        first = int(ids[0])
+        if int(ids[-1]) != first + n - 1 or (n > 2 and not bool((np.diff(ids) == 1).all())):
+            return False
+        k = len(offs)
+        cap = np.empty((k, n))
+        for t, (_, sv) in enumerate(offs):
+            np.multiply(w, sv, out=cap[t].reshape(shape))
+        rev = None if symmetric else np.zeros((k, n))
+        off = np.ascontiguousarray([o for o, _ in offs], dtype=np.intc).ravel()
+        shp = np.ascontiguousarray(shape, dtype=_ffi.index_dtype)
+        st = fn("gcut_graph_add_grid_edges")(self._handle(), first, nd, ptr(shp), k, ptr(off),
+                                             ptr(cap), None if rev is None else ptr(rev), 0)
+        self._check(st, "add_grid_edges(shape=%r)" % (tuple(shape),))
+        return True
 
     def set_edge_capacity(self, edge, capacity, rcapacity):
         """New absolute capacities of edge id `edge` (before or after maxflow)."""
