@@ -37,7 +37,7 @@ typedef struct gcut_solve_info {
     double solve_seconds;  /* max-flow proper (both phases for parallel solves)      */
     int order_used;        /* GCUT_ORDER_* applied (AUTO resolved to NONE or BFS)    */
     int threads_used;      /* 1 or 2                                                 */
-    double extra_bytes;    /* temporary bytes allocated on top of the graph          */
+    double extra_bytes;    /* temporary bytes on top of the graph (plan estimate)    */
 } gcut_solve_info;
 
 /* Feature test: GCUT_ORDER_BFS / GCUT_ORDER_AMD / GCUT_ORDER_METIS / GCUT_OPT_THREADS

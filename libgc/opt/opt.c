@@ -193,6 +193,17 @@ int gcut_opt_available(int feature)
     }
 }
 
+static void set_extra(const gcut_graph *g, gcut_solve_info *info)
+{
+    double a = 0, b = 0;
+    if (info->order_used == GCUT_ORDER_NONE && info->threads_used < 2) return;
+    if (gcut_plan_maxflow((double)g->n_nodes, (double)g->n_edges, info->order_used,
+                          info->threads_used, 0, &a, NULL, 0) == GCUT_OK &&
+        gcut_plan_maxflow((double)g->n_nodes, (double)g->n_edges, GCUT_ORDER_NONE, 1, 0, &b,
+                          NULL, 0) == GCUT_OK && a > b)
+        info->extra_bytes = a - b;
+}
+
 gcut_status gcut_graph_maxflow_opt(gcut_graph *g, int flags, double *flow, gcut_solve_info *info)
 {
     gcut_solve_info tmp;
@@ -216,6 +227,7 @@ gcut_status gcut_graph_maxflow_opt(gcut_graph *g, int flags, double *flow, gcut_
         if (g->threads >= 2 && g->n_nodes >= 4096) {
             st = gcut_graph_maxflow_parallel(g, g->threads, flow);
             info->threads_used = 2;
+            set_extra(g, info);
         } else {
             st = gcut_graph_maxflow(g, 0, flow);
         }
@@ -240,6 +252,7 @@ gcut_status gcut_graph_maxflow_opt(gcut_graph *g, int flags, double *flow, gcut_
     }
     info->order_seconds = os;
     info->solve_seconds = gcut__opt_now() - t0 - os;
+    set_extra(g, info);
     (void)live0;
     return st;
 }
