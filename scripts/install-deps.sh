@@ -8,7 +8,7 @@ APT_PKGS="build-essential pkg-config libopencv-core-dev libopencv-imgproc-dev li
  clang libclang-rt-14-dev valgrind zlib1g-dev iproute2 util-linux libboost-graph-dev"
 PIP_PKGS="numpy pillow matplotlib lcm pytest networkx PyMaxflow gco-wrapper"
 # Peers for the benchmark scripts only (not needed by make test): installed with --bench.
-PIP_BENCH="ortools opencv-python-headless"
+PIP_BENCH="ortools opencv-python-headless pseudoflow"
 
 want_bench=0
 [ "${1:-}" = "--bench" ] && want_bench=1
