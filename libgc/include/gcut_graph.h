@@ -44,9 +44,11 @@ typedef struct gcut_graph gcut_graph;
 #define GCUT_OPT_MEMORY_LIMIT 3  /* bytes; 0 = none.  Growth beyond fails with GCUT_ELIMIT    */
 #define GCUT_OPT_ALGORITHM    4  /* GCUT_ALGO_* (default GCUT_ALGO_AUTO = BK); a value not
                                     built in fails at maxflow with GCUT_EUNSUPPORTED       */
-#define GCUT_OPT_ORDER        5  /* GCUT_ORDER_* node renumbering before solving (stored; used
-                                    by the optional ordering module)                       */
-#define GCUT_OPT_THREADS      6  /* worker threads for the parallel module (default 1)        */
+#define GCUT_OPT_ORDER        5  /* GCUT_ORDER_* node renumbering before solving.  Stored
+                                    only: it takes effect through gcut_graph_maxflow_opt
+                                    (gcut_opt.h), not through gcut_graph_maxflow          */
+#define GCUT_OPT_THREADS      6  /* worker threads (default 1); like GCUT_OPT_ORDER, read by
+                                    gcut_graph_maxflow_opt only                            */
 
 #define GCUT_ALGO_AUTO 0
 #define GCUT_ALGO_BK   1
