@@ -24,14 +24,19 @@ import ctypes
 import numpy as np
 
 from . import _ffi
+from ._handle import Handle
 from ._ffi import fn, ptr, as_index
 from .errors import RangeError
 
 __all__ = ["Energy"]
 
 
-class Energy(object):
+class Energy(Handle):
     """A binary energy.  Variables are ids 0..n-1 as returned by add_var(s)."""
+
+    _FREE = "gcut_energy_free"
+    _ERRMSG = "gcut_energy_errmsg"
+    _KIND = "energy"
 
     def __init__(self, var_hint=0, term_hint=0):
         h = ctypes.c_void_p()
@@ -41,35 +46,6 @@ class Energy(object):
         self._h = h
         self._minimized = False
 
-    def close(self):
-        h, self._h = getattr(self, "_h", None), None
-        if h:
-            fn("gcut_energy_free")(h)
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def _handle(self):
-        if not self._h:
-            raise ValueError("energy is closed")
-        return self._h
-
-    def _check(self, st, what):
-        if st:
-            _ffi.raise_for(st, fn("gcut_energy_errmsg"), self._h, what + ": ")
-
-    @property
-    def errmsg(self):
-        return fn("gcut_energy_errmsg")(self._handle()).decode("utf-8", "replace")
 
     # ---- variables ---------------------------------------------------------------
     def add_vars(self, n):

@@ -22,6 +22,7 @@ import ctypes
 import numpy as np
 
 from . import _ffi
+from ._handle import Handle
 from ._ffi import fn, ptr, as_index
 from .errors import InvalidArgument, RangeError, InfiniteFlowError
 
@@ -61,8 +62,12 @@ def moore_structure(ndim=2, directed=False):
     return s
 
 
-class Graph(object):
+class Graph(Handle):
     """A max-flow graph over libgcut.  Capacities are doubles (GCUT_INF allowed)."""
+
+    _FREE = "gcut_graph_free"
+    _ERRMSG = "gcut_graph_errmsg"
+    _KIND = "graph"
 
     def __init__(self, node_hint=0, edge_hint=0):
         h = ctypes.c_void_p()
@@ -78,38 +83,6 @@ class Graph(object):
         self._solved = False
         self._pushed = False
         self._flow = 0.0
-
-    # ---- lifetime ------------------------------------------------------------
-    def close(self):
-        """Free the C graph now (also done when the object is collected)."""
-        h, self._h = getattr(self, "_h", None), None
-        if h:
-            fn("gcut_graph_free")(h)
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def _handle(self):
-        if not self._h:
-            raise ValueError("graph is closed")
-        return self._h
-
-    def _check(self, st, what):
-        if st:
-            _ffi.raise_for(st, fn("gcut_graph_errmsg"), self._h, what + ": ")
-
-    @property
-    def errmsg(self):
-        return fn("gcut_graph_errmsg")(self._handle()).decode("utf-8", "replace")
 
     # ---- nodes -----------------------------------------------------------------
     def _grow_terminals(self, n):

@@ -19,6 +19,7 @@ import ctypes
 import numpy as np
 
 from . import _ffi
+from ._handle import Handle
 from ._ffi import fn, ptr, as_index
 
 __all__ = ["MRF", "grid_offsets"]
@@ -43,8 +44,12 @@ def grid_offsets(connectivity):
     return [tuple(int(v) for v in buf[3 * k:3 * k + 3]) for k in range(n)]
 
 
-class MRF(object):
+class MRF(Handle):
     """A multi-label energy on n_sites sites and n_labels labels."""
+
+    _FREE = "gcut_mrf_free"
+    _ERRMSG = "gcut_mrf_errmsg"
+    _KIND = "MRF"
 
     def __init__(self, n_sites, n_labels):
         h = ctypes.c_void_p()
@@ -56,35 +61,6 @@ class MRF(object):
         self.n_labels = int(n_labels)
         self._progress_cb = None
 
-    def close(self):
-        h, self._h = getattr(self, "_h", None), None
-        if h:
-            fn("gcut_mrf_free")(h)
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def _handle(self):
-        if not self._h:
-            raise ValueError("MRF is closed")
-        return self._h
-
-    def _check(self, st, what):
-        if st:
-            _ffi.raise_for(st, fn("gcut_mrf_errmsg"), self._h, what + ": ")
-
-    @property
-    def errmsg(self):
-        return fn("gcut_mrf_errmsg")(self._handle()).decode("utf-8", "replace")
 
     # ---- costs --------------------------------------------------------------------
     def set_data_costs(self, D):

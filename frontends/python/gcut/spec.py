@@ -17,6 +17,7 @@ import os
 import numpy as np
 
 from . import _ffi
+from ._handle import Handle
 from ._ffi import fn, c_index
 from .errors import error_for_status, ParseError
 
@@ -104,8 +105,12 @@ def _diag_error(status, dg):
     return exc
 
 
-class Spec(object):
+class Spec(Handle):
     """A parsed and checked .gce spec.  `source` is a file path or the spec text."""
+
+    _FREE = "gcut_spec_free"
+    _ERRMSG = "gcut_spec_errmsg"
+    _KIND = "spec"
 
     def __init__(self, source, name=None):
         h = _P()
@@ -124,28 +129,6 @@ class Spec(object):
         self._h = h
         self.energy = None
         self.stats = {}
-
-    def close(self):
-        h, self._h = getattr(self, "_h", None), None
-        if h:
-            fn("gcut_spec_free")(h)
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def _handle(self):
-        if not self._h:
-            raise ValueError("spec is closed")
-        return self._h
 
     def _check(self, st, what):
         if not st:

@@ -1,0 +1,47 @@
+"""Lifetime and error plumbing shared by every wrapper of a C handle."""
+
+from . import _ffi
+from ._ffi import fn
+
+
+class Handle(object):
+    """Owns one C handle: freed by close(), at `with` exit, or when collected.
+
+    Subclasses set _FREE and _ERRMSG (names of the C free / errmsg calls) and
+    _KIND (used in the "... is closed" message)."""
+
+    _FREE = None
+    _ERRMSG = None
+    _KIND = "object"
+    _h = None
+
+    def close(self):
+        """Free the C object now (also done when the Python object is collected)."""
+        h, self._h = getattr(self, "_h", None), None
+        if h:
+            fn(self._FREE)(h)
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _handle(self):
+        if not self._h:
+            raise ValueError("%s is closed" % self._KIND)
+        return self._h
+
+    def _check(self, st, what):
+        if st:
+            _ffi.raise_for(st, fn(self._ERRMSG), self._h, what + ": ")
+
+    @property
+    def errmsg(self):
+        return fn(self._ERRMSG)(self._handle()).decode("utf-8", "replace")
