@@ -12,33 +12,7 @@
 #include "gcut.h"
 #include "graph_internal.h"
 
-typedef struct { size_t live, limit; } fz_mem;
-
-static void *fz_alloc(void *ud, size_t n)
-{
-    fz_mem *m = (fz_mem *)ud;
-    void *p;
-    if (n > m->limit - m->live) return NULL;
-    p = malloc(n);
-    if (p) m->live += n;
-    return p;
-}
-static void *fz_realloc(void *ud, void *p, size_t o, size_t n)
-{
-    fz_mem *m = (fz_mem *)ud;
-    void *q;
-    if (n > o && n - o > m->limit - m->live) return NULL;
-    q = realloc(p, n);
-    if (q) m->live = m->live - o + n;
-    return q;
-}
-static void fz_free(void *ud, void *p, size_t n)
-{
-    fz_mem *m = (fz_mem *)ud;
-    if (!p) return;
-    m->live -= n;
-    free(p);
-}
+#include "fuzz_mem.h"
 
 static void fail(const char *what, const char *msg)
 {
