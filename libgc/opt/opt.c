@@ -95,6 +95,7 @@ gcut_status gcut__shadow_alloc(gcut_graph *parent, gcut__shadow *sh, gcut_index 
     s->n_nodes = n;
     s->node_cap = n + 1;
     s->n_edges = m / 2;
+    s->max_span = n; /* not tracked for copies: no locality assumed */
     s->arc_cap = m;
     s->csr = 1;
     s->orph_cap = n > 0 ? n : 1;

@@ -637,7 +637,7 @@ static void cs_scan(cs_arg *ta)
     gcut_graph *g = sh->g;
     gcut__node *nodes = g->nodes;
     gcut__arc *arcs = g->arcs;
-    gcut_index n = g->n_nodes, i, a, a_end, k = 0, cap = sh->cap, lo, hi;
+    gcut_index n = g->n_nodes, i, a, a_end, k = 0, cap = sh->cap, lo, hi, span = g->max_span;
     gcut_index i0 = (gcut_index)((double)n * ta->t / sh->nthreads);
     gcut_index i1 = ta->t == sh->nthreads - 1 ? n : (gcut_index)((double)n * (ta->t + 1) / sh->nthreads);
     int b = 0;
@@ -649,6 +649,13 @@ static void cs_scan(cs_arg *ta)
             b++;
             lo = sh->bound[b];
             hi = sh->bound[b + 1];
+        }
+        /* every arc of i ends within span of i (g->max_span): a node at least span
+           away from both ends of its block has no crossing arc (on a 2-D grid in scan
+           order only the rows next to a border are read) */
+        if (span < hi - lo && i - lo >= span && hi - 1 - i >= span) {
+            i = hi - span - 1; /* the loop's i++ goes on at hi - span */
+            continue;
         }
         a_end = nodes[i + 1].first;
         for (a = nodes[i].first; a < a_end; a++) {

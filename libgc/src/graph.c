@@ -85,6 +85,7 @@ static void init_fields(gcut_graph *g)
     g->errmsg[0] = '\0';
     g->n_nodes = 0;
     g->n_edges = 0;
+    g->max_span = 0;
     g->csr = 0;
     g->rt_csr = 0;
     g->q1_first = g->q1_last = g->q2_first = g->q2_last = NONE;
@@ -641,6 +642,8 @@ static void put_edge(gcut_graph *g, gcut_index i, gcut_index j, double cap, doub
 #endif
     g->ecap[e] = (cap == GCUT_INF) ? rev : cap;
     g->n_edges = e + 1;
+    if (j - i > g->max_span) g->max_span = j - i;
+    if (i - j > g->max_span) g->max_span = i - j;
     mark_changed(g, i);
     mark_changed(g, j);
 }
@@ -861,6 +864,8 @@ static gcut_status grid_edges(gcut_graph *g, const char *what, gcut_index first,
         base = shared ? 0 : (size_t)k * (size_t)n;
         sk = (shared && scale != NULL) ? scale[k] : 1;
         rk = (shared && rscale != NULL) ? rscale[k] : sk;
+        if (b.delta > g->max_span) g->max_span = b.delta; /* every edge of offset k spans |delta| */
+        if (-b.delta > g->max_span) g->max_span = -b.delta;
         for (z = b.lo[0]; z < b.hi[0]; z++)
             for (y = b.lo[1]; y < b.hi[1]; y++) {
                 const double *cp, *rp;

@@ -97,6 +97,8 @@ struct gcut_graph {
     gcut_index n_nodes, node_cap;
     gcut__arc *arcs;     /* 2 * n_edges used, arc_cap allocated                   */
     gcut_index n_edges, arc_cap;
+    gcut_index max_span; /* >= |i - j| of every edge (i, j): node-id locality, used by
+                            libgc/opt/parallel.c to skip nodes far from a block border */
     double *ecap;        /* per edge: the caller's capacity of arc i->j; when that is
                             infinite (r_cap of the arc is then GCUT_INF too), the
                             capacity of j->i.  The other one is derived from the
