@@ -216,6 +216,135 @@ def version_string():
 
 # ---- numpy helpers ------------------------------------------------------------
 
+INT_MIN, INT_MAX = -2 ** 31, 2 ** 31 - 1      # C int (label counts, codes, flags)
+_INDEX_MIN = -INDEX_MAX - 1
+
+
+def _int_value(v, what, noun):
+    """v as a Python int: ints and integer numpy scalars, integral floats (1.0);
+    TypeError for bool, non-integral or non-finite floats, strings, None..."""
+    t = type(v)
+    if t is int:
+        return v
+    if isinstance(v, np.integer):
+        return int(v)
+    if t is bool or isinstance(v, (np.bool_, str, bytes)):
+        raise TypeError("%s: %s must be an integer, not %s" % (what, noun, t.__name__))
+    if isinstance(v, np.ndarray) and v.ndim == 0:
+        return _int_value(v[()], what, noun)
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        if f != f or f in (float("inf"), float("-inf")) or f != int(f):
+            raise TypeError("%s: %s must be an integer, got %r" % (what, noun, v))
+        return int(f)
+    try:
+        return int(v.__index__())
+    except (AttributeError, TypeError):
+        raise TypeError("%s: %s must be an integer, not %s" % (what, noun, t.__name__))
+
+
+def index_arg(v, what, noun="id"):
+    """A scalar id (node, edge, variable, site) for a gcut_index parameter:
+    checked, so that 2**32 + 1 is an error instead of wrapping to id 1."""
+    if type(v) is int and _INDEX_MIN <= v <= INDEX_MAX:     # the common case, fast
+        return v
+    v = _int_value(v, what, noun)
+    if v < -INDEX_MAX - 1 or v > INDEX_MAX:
+        from .errors import RangeError
+        raise RangeError("%s: %s %d does not fit the %d-bit gcut_index"
+                         % (what, noun, v, index_bits))
+    return v
+
+
+def count_arg(v, what, noun="count"):
+    """A count (nodes, variables, sites, a size hint) for a gcut_index parameter:
+    above the index range is GcutOverflowError (before any allocation);
+    negative counts are left to the library (GCUT_EINVAL)."""
+    v = _int_value(v, what, noun)
+    if v > INDEX_MAX or v < -INDEX_MAX - 1:
+        from .errors import GcutOverflowError
+        raise GcutOverflowError("%s: %s %d exceeds the index range (%d-bit ids; make INDEX64=1 "
+                                "builds 64-bit ids)" % (what, noun, v, index_bits))
+    return v
+
+
+def int_arg(v, what, noun="value"):
+    """A scalar for a C int parameter (label count, connectivity, code, flag)."""
+    v = _int_value(v, what, noun)
+    if v < INT_MIN or v > INT_MAX:
+        from .errors import RangeError
+        raise RangeError("%s: %s %d does not fit a C int" % (what, noun, v))
+    return v
+
+
+def real_arg(v, what, noun="value"):
+    """A scalar for a double parameter: real numbers only (TypeError naming the
+    argument for strings, None, complex -- numpy's complex would drop the
+    imaginary part silently)."""
+    t = type(v)
+    if t is float:
+        return v
+    if t is int or isinstance(v, float):     # np.float64 is a float
+        return float(v)
+    if isinstance(v, (str, bytes, complex, np.complexfloating)) or v is None:
+        raise TypeError("%s: %s must be a real number, not %s" % (what, noun, t.__name__))
+    if isinstance(v, np.ndarray) and (v.ndim != 0 or v.dtype.kind not in "biuf"):
+        raise TypeError("%s: %s must be a real number, not an array of shape %r dtype %s"
+                        % (what, noun, v.shape, v.dtype))
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        raise TypeError("%s: %s must be a real number, not %s" % (what, noun, t.__name__))
+
+
+def as_real(a, what):
+    """np.float64 array from real-valued input (numbers, bools, object arrays of
+    numbers); TypeError naming the argument for complex, strings, None."""
+    arr = np.asarray(a)
+    k = arr.dtype.kind
+    if k in "fiub":
+        return arr if arr.dtype == np.float64 else arr.astype(np.float64)
+    if k == "O":
+        try:
+            out = arr.astype(np.float64)
+        except (TypeError, ValueError):
+            out = None
+        if out is not None and not any(isinstance(x, (complex, np.complexfloating))
+                                       for x in arr.flat):
+            return out
+    raise TypeError("%s: expected real numbers, got dtype %s" % (what, arr.dtype))
+
+
+def broadcast(a, shape, what, to_what="the ids' shape"):
+    """np.broadcast_to with a message naming the argument."""
+    try:
+        return np.broadcast_to(a, shape)
+    except ValueError:
+        raise ValueError("%s: shape %r does not broadcast to %s %r"
+                         % (what, np.shape(a), to_what, tuple(shape)))
+
+
+def as_labels(a, what="labels"):
+    """A C-contiguous 1-D np.intc array of label indices from integer-valued
+    input: TypeError for bool, complex, strings, non-integral floats; RangeError
+    for values outside the C int range (which would wrap into valid labels)."""
+    arr = np.asarray(a)
+    k = arr.dtype.kind
+    if k == "b":
+        raise TypeError("%s: boolean array given where label indices are expected" % what)
+    if k not in "iuf":
+        raise TypeError("%s: label indices must be integers, not %s" % (what, arr.dtype))
+    if arr.size:
+        if k == "f" and (not np.all(np.isfinite(arr)) or np.any(arr != np.floor(arr))):
+            raise TypeError("%s: label indices must be integers" % what)
+        lo, hi = arr.min(), arr.max()
+        if float(lo) < INT_MIN or float(hi) > INT_MAX:
+            from .errors import RangeError
+            bad = hi if float(hi) > INT_MAX else lo
+            raise RangeError("%s: label %d does not fit a C int" % (what, int(bad)))
+    return np.ascontiguousarray(arr, dtype=np.intc).ravel()
+
+
 def as_index(a, what="ids"):
     """A C-contiguous array of gcut_index from integer-valued input (checked)."""
     arr = np.asarray(a)
@@ -230,7 +359,10 @@ def as_index(a, what="ids"):
         elif arr.size:
             raise TypeError("%s: ids must be integers, not %s" % (what, arr.dtype))
     if arr.size:
+        # compared as Python numbers: a float16 array cannot hold INDEX_MAX
         lo, hi = arr.min(), arr.max()
+        lo = int(lo) if arr.dtype.kind in "iu" else float(lo)
+        hi = int(hi) if arr.dtype.kind in "iu" else float(hi)
         if lo < -INDEX_MAX - 1 or hi > INDEX_MAX:
             from .errors import RangeError
             raise RangeError("%s: id %d does not fit the %d-bit gcut_index"

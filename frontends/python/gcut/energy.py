@@ -25,10 +25,19 @@ import numpy as np
 
 from . import _ffi
 from ._handle import Handle
-from ._ffi import fn, ptr, as_index
-from .errors import RangeError
+from ._ffi import fn, ptr, as_index, index_arg, count_arg, int_arg, real_arg, as_real, broadcast
+from .errors import RangeError, InvalidArgument, MisuseError
 
 __all__ = ["Energy"]
+
+
+def _broadcast_ids(what, *named):
+    arrs = [np.asarray(a) for _, a in named]
+    try:
+        return np.broadcast_arrays(*arrs)
+    except ValueError:
+        raise ValueError("%s: %s do not broadcast together" % (
+            what, ", ".join("%s (shape %r)" % (nm, a.shape) for (nm, _), a in zip(named, arrs))))
 
 
 class Energy(Handle):
@@ -40,7 +49,12 @@ class Energy(Handle):
 
     def __init__(self, var_hint=0, term_hint=0):
         h = ctypes.c_void_p()
-        st = fn("gcut_energy_create")(ctypes.byref(h), int(var_hint), int(term_hint), None)
+        var_hint = count_arg(var_hint, "Energy", "var_hint")
+        term_hint = count_arg(term_hint, "Energy", "term_hint")
+        if var_hint < 0 or term_hint < 0:
+            raise InvalidArgument("Energy: negative size hint (var_hint %d, term_hint %d)"
+                                  % (var_hint, term_hint))
+        st = fn("gcut_energy_create")(ctypes.byref(h), var_hint, term_hint, None)
         if st:
             _ffi.raise_for(st, prefix="gcut_energy_create: ")
         self._h = h
@@ -51,9 +65,10 @@ class Energy(Handle):
     def add_vars(self, n):
         """Add n variables; returns their ids as an array."""
         first = _ffi.c_index(0)
-        self._check(fn("gcut_energy_add_vars")(self._handle(), int(n), ctypes.byref(first)),
-                    "add_vars(%d)" % int(n))
-        return np.arange(first.value, first.value + int(n), dtype=_ffi.index_dtype)
+        n = count_arg(n, "add_vars", "n")
+        self._check(fn("gcut_energy_add_vars")(self._handle(), n, ctypes.byref(first)),
+                    "add_vars(%d)" % n)
+        return np.arange(first.value, first.value + n, dtype=_ffi.index_dtype)
 
     def add_var(self):
         """Add one variable; returns its id (int)."""
@@ -68,24 +83,35 @@ class Energy(Handle):
 
     # ---- terms ----------------------------------------------------------------------
     def add_constant(self, c):
-        self._check(fn("gcut_energy_add_constant")(self._handle(), float(c)), "add_constant")
+        self._check(fn("gcut_energy_add_constant")(self._handle(), real_arg(c, "add_constant", "c")),
+                    "add_constant")
 
     def add_term1(self, x, e0, e1):
         """E(x=0) = e0, E(x=1) = e1."""
-        self._check(fn("gcut_energy_add_term1")(self._handle(), int(x), float(e0), float(e1)),
-                    "add_term1(%d)" % int(x))
+        x = index_arg(x, "add_term1", "variable x")
+        self._check(fn("gcut_energy_add_term1")(self._handle(), x, real_arg(e0, "add_term1", "e0"),
+                                                real_arg(e1, "add_term1", "e1")),
+                    "add_term1(%d)" % x)
 
     def add_term2(self, x, y, e00, e01, e10, e11):
         """E(x=a, y=b) = e_ab."""
-        t = (ctypes.c_double * 4)(e00, e01, e10, e11)
-        self._check(fn("gcut_energy_add_term2")(self._handle(), int(x), int(y), t),
-                    "add_term2(%d, %d)" % (int(x), int(y)))
+        x = index_arg(x, "add_term2", "variable x")
+        y = index_arg(y, "add_term2", "variable y")
+        t = (ctypes.c_double * 4)(*[real_arg(v, "add_term2", nm) for v, nm in
+                                    zip((e00, e01, e10, e11), ("e00", "e01", "e10", "e11"))])
+        self._check(fn("gcut_energy_add_term2")(self._handle(), x, y, t),
+                    "add_term2(%d, %d)" % (x, y))
 
     def add_term3(self, x, y, z, e000, e001, e010, e011, e100, e101, e110, e111):
         """E(x=a, y=b, z=c) = e_abc (bits in the order x, y, z)."""
-        t = (ctypes.c_double * 8)(e000, e001, e010, e011, e100, e101, e110, e111)
-        self._check(fn("gcut_energy_add_term3")(self._handle(), int(x), int(y), int(z), t),
-                    "add_term3(%d, %d, %d)" % (int(x), int(y), int(z)))
+        x = index_arg(x, "add_term3", "variable x")
+        y = index_arg(y, "add_term3", "variable y")
+        z = index_arg(z, "add_term3", "variable z")
+        vals = (e000, e001, e010, e011, e100, e101, e110, e111)
+        t = (ctypes.c_double * 8)(*[real_arg(v, "add_term3", "e%d%d%d" % (k >> 2, k >> 1 & 1, k & 1))
+                                    for k, v in enumerate(vals)])
+        self._check(fn("gcut_energy_add_term3")(self._handle(), x, y, z, t),
+                    "add_term3(%d, %d, %d)" % (x, y, z))
 
     # ---- bulk terms (numpy) ------------------------------------------------------------
     def add_terms1(self, x, e0, e1):
@@ -93,8 +119,10 @@ class Energy(Handle):
         All terms are checked before any is added."""
         xs = np.asarray(x)
         t = np.empty(xs.shape + (2,))
-        t[..., 0] = np.asarray(e0, np.float64)
-        t[..., 1] = np.asarray(e1, np.float64)
+        t[..., 0] = broadcast(as_real(e0, "add_terms1: e0"), xs.shape, "add_terms1: e0",
+                              "x's shape")
+        t[..., 1] = broadcast(as_real(e1, "add_terms1: e1"), xs.shape, "add_terms1: e1",
+                              "x's shape")
         xs = as_index(xs, "add_terms1: x")
         n = xs.size
         if n == 0:
@@ -106,9 +134,10 @@ class Energy(Handle):
         """Vectorised add_term2: x, y arrays of n ids, table of shape (n, 4)
         (e00, e01, e10, e11 per row; a single row of 4 is broadcast).
         All terms are checked before any is added."""
-        xs, ys = np.broadcast_arrays(np.asarray(x), np.asarray(y))
+        xs, ys = _broadcast_ids("add_terms2", ("x", x), ("y", y))
         n = xs.size
-        t = np.ascontiguousarray(np.broadcast_to(np.asarray(table, np.float64), (n, 4)))
+        t = np.ascontiguousarray(broadcast(as_real(table, "add_terms2: table"), (n, 4),
+                                           "add_terms2: table", "(number of terms, 4):"))
         xs = as_index(xs, "add_terms2: x")
         ys = as_index(ys, "add_terms2: y")
         if n == 0:
@@ -118,9 +147,10 @@ class Energy(Handle):
 
     def add_terms3(self, x, y, z, table):
         """Vectorised add_term3: x, y, z arrays of n ids, table of shape (n, 8)."""
-        xs, ys, zs = np.broadcast_arrays(np.asarray(x), np.asarray(y), np.asarray(z))
+        xs, ys, zs = _broadcast_ids("add_terms3", ("x", x), ("y", y), ("z", z))
         n = xs.size
-        t = np.ascontiguousarray(np.broadcast_to(np.asarray(table, np.float64), (n, 8)))
+        t = np.ascontiguousarray(broadcast(as_real(table, "add_terms3: table"), (n, 8),
+                                           "add_terms3: table", "(number of terms, 8):"))
         xs = as_index(xs, "add_terms3: x")
         ys = as_index(ys, "add_terms3: y")
         zs = as_index(zs, "add_terms3: z")
@@ -131,17 +161,22 @@ class Energy(Handle):
 
     def add_hard1(self, x, a):
         """Forbid x == a (a in {0, 1})."""
-        self._check(fn("gcut_energy_add_hard1")(self._handle(), int(x), int(a)),
-                    "add_hard1(%d)" % int(x))
+        x = index_arg(x, "add_hard1", "variable x")
+        self._check(fn("gcut_energy_add_hard1")(self._handle(), x, int_arg(a, "add_hard1", "a")),
+                    "add_hard1(%d)" % x)
 
     def add_hard2(self, x, y, a, b):
         """Forbid (x == a and y == b), a != b."""
-        self._check(fn("gcut_energy_add_hard2")(self._handle(), int(x), int(y), int(a), int(b)),
-                    "add_hard2(%d, %d)" % (int(x), int(y)))
+        x = index_arg(x, "add_hard2", "variable x")
+        y = index_arg(y, "add_hard2", "variable y")
+        self._check(fn("gcut_energy_add_hard2")(self._handle(), x, y, int_arg(a, "add_hard2", "a"),
+                                                int_arg(b, "add_hard2", "b")),
+                    "add_hard2(%d, %d)" % (x, y))
 
     def set_tolerance(self, tol):
         """Relative regularity tolerance (default 1e-9; 0 = exact)."""
-        self._check(fn("gcut_energy_set_option")(self._handle(), 1, float(tol)), "set_tolerance")
+        self._check(fn("gcut_energy_set_option")(self._handle(), 1, real_arg(tol, "set_tolerance", "tol")),
+                    "set_tolerance")
 
     def reset(self):
         """Remove all variables and terms (keeps memory)."""
@@ -181,11 +216,12 @@ class Energy(Handle):
 
     def value(self, x):
         """0 or 1: x in the last minimiser."""
-        r = fn("gcut_energy_value")(self._handle(), int(x))
+        x = index_arg(x, "value", "variable x")
+        r = fn("gcut_energy_value")(self._handle(), x)
         if r < 0:
             if not self._minimized:
-                raise RuntimeError("value: minimize() has not run")
-            raise RangeError("value: variable %d not in [0,%d)" % (int(x), self.var_count))
+                raise MisuseError("value: minimize() has not run")
+            raise RangeError("value: variable %d not in [0,%d)" % (x, self.var_count))
         return int(r)
 
     def values(self):
@@ -197,7 +233,18 @@ class Energy(Handle):
 
     def evaluate(self, x):
         """E at an assignment (array of 0/1, length var_count)."""
-        a = np.ascontiguousarray(np.asarray(x), dtype=np.uint8).ravel()
+        n = self.var_count
+        a = np.asarray(x)
+        if a.dtype.kind not in "biuf":
+            raise TypeError("evaluate: x must hold 0/1 values, not dtype %s" % a.dtype)
+        if a.size != n:
+            raise InvalidArgument("evaluate: x has %d values, the energy %d variables" % (a.size, n))
+        if a.size and a.dtype.kind != "b":
+            bad = np.flatnonzero((a != 0) & (a != 1))     # NaN, 2, -1, 256, 0.5 ... (no wrap)
+            if bad.size:
+                k = int(bad[0])
+                raise InvalidArgument("evaluate: x[%d] = %r is not 0 or 1" % (k, a.ravel()[k].item()))
+        a = np.ascontiguousarray(a, dtype=np.uint8).ravel()
         v = ctypes.c_double()
         self._check(fn("gcut_energy_evaluate")(self._handle(), ptr(a), a.size, ctypes.byref(v)),
                     "evaluate")

@@ -11,7 +11,7 @@ __all__ = [
     "GcutError", "OutOfMemory", "InvalidArgument", "RangeError", "NotRegularError",
     "GcutOverflowError", "MisuseError", "ParseError", "GcutIOError", "LimitError",
     "Cancelled", "UnsupportedError", "InfiniteFlowError", "LibraryNotFound",
-    "STATUS_NAMES", "error_for_status",
+    "UnknownName", "STATUS_NAMES", "error_for_status", "lookup",
 ]
 
 # Values pinned by libgc/include/gcut.h.
@@ -54,6 +54,23 @@ class OutOfMemory(GcutError, MemoryError):
 class InvalidArgument(GcutError, ValueError):
     """GCUT_EINVAL: NaN, negative capacity, wrong length, bad option..."""
     status = EINVAL
+
+
+class UnknownName(InvalidArgument, KeyError):
+    """A misspelt option / optimizer / kind / statistic name.  Also a KeyError
+    (what a dict lookup of the name raised before), its text lists the names."""
+
+    def __str__(self):
+        return self.message
+
+
+def lookup(table, name, what, noun="name"):
+    """table[name], or UnknownName naming the argument and listing the choices."""
+    try:
+        return table[name]
+    except (KeyError, TypeError):
+        names = ", ".join(repr(k) for k in table if k is not None)
+        raise UnknownName("%s: unknown %s %r (one of %s)" % (what, noun, name, names))
 
 
 class RangeError(GcutError, IndexError):

@@ -24,8 +24,8 @@ import numpy as np
 
 from . import _ffi
 from ._handle import Handle
-from ._ffi import fn, ptr, as_index
-from .errors import InvalidArgument, RangeError, InfiniteFlowError
+from ._ffi import fn, ptr, as_index, index_arg, count_arg, real_arg, as_real, broadcast
+from .errors import InvalidArgument, RangeError, InfiniteFlowError, MisuseError, lookup
 
 __all__ = ["Graph", "SOURCE", "SINK", "vonNeumann_structure", "moore_structure"]
 
@@ -91,6 +91,24 @@ def moore_structure(ndim=2, directed=False):
     return s
 
 
+def _option_key(name, what):
+    if isinstance(name, str):
+        return lookup(_OPTIONS, name, what, "option")
+    return _ffi.int_arg(name, what, "option")
+
+
+def _scaled(w, sv, out):
+    """out = w * sv with the library's rule that a zero factor gives capacity 0,
+    also against an infinite one (0 * inf would be NaN)."""
+    if sv == 0:
+        out[...] = 0.0
+        return
+    with np.errstate(invalid="ignore"):
+        np.multiply(w, sv, out=out)
+    if np.isinf(sv):
+        out[w == 0] = 0.0
+
+
 class Graph(Handle):
     """A max-flow graph over libgcut.  Capacities are doubles (GCUT_INF allowed)."""
 
@@ -100,7 +118,12 @@ class Graph(Handle):
 
     def __init__(self, node_hint=0, edge_hint=0):
         h = ctypes.c_void_p()
-        st = fn("gcut_graph_create")(ctypes.byref(h), int(node_hint), int(edge_hint), None)
+        node_hint = count_arg(node_hint, "Graph", "node_hint")
+        edge_hint = count_arg(edge_hint, "Graph", "edge_hint")
+        if node_hint < 0 or edge_hint < 0:
+            raise InvalidArgument("Graph: negative size hint (node_hint %d, edge_hint %d)"
+                                  % (node_hint, edge_hint))
+        st = fn("gcut_graph_create")(ctypes.byref(h), node_hint, edge_hint, None)
         if st:
             _ffi.raise_for(st, prefix="gcut_graph_create: ")
         self._h = h
@@ -113,7 +136,7 @@ class Graph(Handle):
 
     def add_nodes(self, num_nodes=1):
         """Add `num_nodes` nodes; returns their ids as an array (like PyMaxflow)."""
-        num_nodes = int(num_nodes)
+        num_nodes = count_arg(num_nodes, "add_nodes", "num_nodes")
         first = _ffi.c_index(0)
         self._check(fn("gcut_graph_add_nodes")(self._handle(), num_nodes, ctypes.byref(first)),
                     "add_nodes(%d)" % num_nodes)
@@ -126,8 +149,14 @@ class Graph(Handle):
 
     def add_grid_nodes(self, shape):
         """Add prod(shape) nodes; returns their ids in an array of that shape."""
-        shape = tuple(int(s) for s in np.atleast_1d(shape))
-        return self.add_nodes(int(np.prod(shape))).reshape(shape)
+        shape = tuple(_ffi._int_value(s, "add_grid_nodes", "shape entry")
+                      for s in np.atleast_1d(shape).tolist())
+        n = 1
+        for s in shape:         # Python ints: no wrap-around of the product
+            if s < 0:
+                raise InvalidArgument("add_grid_nodes: negative dimension in shape %r" % (shape,))
+            n *= s
+        return self.add_nodes(count_arg(n, "add_grid_nodes", "node count")).reshape(shape)
 
     def get_node_count(self):
         return int(fn("gcut_graph_node_count")(self._handle()))
@@ -143,20 +172,29 @@ class Graph(Handle):
         """Edge i->j with `capacity` and j->i with `rcapacity`; returns its edge id
         (-1 if i == j, which adds nothing)."""
         e = _ffi.c_index(-1)
-        st = fn("gcut_graph_add_edge")(self._handle(), int(i), int(j), float(capacity),
-                                       float(rcapacity), ctypes.byref(e))
-        self._check(st, "add_edge(%d, %d)" % (int(i), int(j)))
+        i = index_arg(i, "add_edge", "node i")
+        j = index_arg(j, "add_edge", "node j")
+        st = fn("gcut_graph_add_edge")(self._handle(), i, j, real_arg(capacity, "add_edge", "capacity"),
+                                       real_arg(rcapacity, "add_edge", "rcapacity"), ctypes.byref(e))
+        self._check(st, "add_edge(%d, %d)" % (i, j))
         return int(e.value)
 
     def add_edges(self, i, j, capacity, rev_capacity=0.0):
         """Bulk add_edge: numpy vectors (capacities broadcast against the ids).
         Either all edges are added or none."""
-        i, j = np.broadcast_arrays(np.asarray(i), np.asarray(j))
+        i, j = np.asarray(i), np.asarray(j)
+        try:
+            i, j = np.broadcast_arrays(i, j)
+        except ValueError:
+            raise ValueError("add_edges: i (shape %r) and j (shape %r) do not broadcast together"
+                             % (i.shape, j.shape))
         n = i.size
         i = as_index(i, "add_edges: i")
         j = as_index(j, "add_edges: j")
-        cap = np.ascontiguousarray(np.broadcast_to(np.asarray(capacity, np.float64), (n,)))
-        rev = np.ascontiguousarray(np.broadcast_to(np.asarray(rev_capacity, np.float64), (n,)))
+        cap = np.ascontiguousarray(broadcast(as_real(capacity, "add_edges: capacity"), (n,),
+                                             "add_edges: capacity"))
+        rev = np.ascontiguousarray(broadcast(as_real(rev_capacity, "add_edges: rev_capacity"), (n,),
+                                             "add_edges: rev_capacity"))
         self._add_edges_raw(i, j, cap, rev)
 
     def _add_edges_raw(self, i, j, cap, rev):
@@ -179,9 +217,12 @@ class Graph(Handle):
         nodeids = np.asarray(nodeids)
         nd = nodeids.ndim
         shape = nodeids.shape
+        if nd == 0:
+            raise ValueError("add_grid_edges: nodeids must be an array of at least 1 dimension, "
+                             "got a scalar")
         if structure is None:
             structure = vonNeumann_structure(nd, directed=bool(symmetric))
-        structure = np.asarray(structure, dtype=np.float64)
+        structure = as_real(structure, "add_grid_edges: structure")
         if structure.ndim > nd:
             raise ValueError("add_grid_edges: structure has %d dimensions, nodeids %d"
                              % (structure.ndim, nd))
@@ -190,8 +231,14 @@ class Graph(Handle):
         if any(s % 2 == 0 for s in structure.shape):
             raise ValueError("add_grid_edges: structure dimensions must be odd, got %r"
                              % (structure.shape,))
-        per = np.broadcast_to(np.asarray(periodic, dtype=bool), (nd,))
-        w = np.broadcast_to(np.asarray(weights, dtype=np.float64), shape)
+        per = broadcast(np.asarray(periodic, dtype=bool), (nd,), "add_grid_edges: periodic",
+                        "one per axis of nodeids:")
+        w = broadcast(as_real(weights, "add_grid_edges: weights"), shape, "add_grid_edges: weights",
+                      "nodeids' shape")
+        if w.size and all(x == 0 for x in w.strides):
+            w0 = float(w.flat[0])      # one weight: named here (the library would say "scale")
+            if not w0 >= 0:
+                raise InvalidArgument("add_grid_edges: weights = %r is negative or NaN" % w0)
         centre = np.array(structure.shape) // 2
         offs = [(tuple(int(v) for v in np.array(k) - centre), float(structure[k]))
                 for k in zip(*np.nonzero(structure))]
@@ -243,7 +290,7 @@ class Graph(Handle):
                 jj = ids[dst]
             np.copyto(II[at:at + m].reshape(sub), ids[src])
             np.copyto(JJ[at:at + m].reshape(sub), jj)
-            np.multiply(w[src], sv, out=CC[at:at + m].reshape(sub))
+            _scaled(w[src], sv, CC[at:at + m].reshape(sub))
             at += m
         self._add_edges_raw(II, JJ, CC, RR)
 
@@ -285,7 +332,7 @@ class Graph(Handle):
             return True
         cap = np.empty((k, n))
         for t, (_, sv) in enumerate(offs):
-            np.multiply(w, sv, out=cap[t].reshape(shape))
+            _scaled(w, sv, cap[t].reshape(shape))
         rev = None if symmetric else np.zeros((k, n))
         st = fn("gcut_graph_add_grid_edges")(self._handle(), first, nd, ptr(shp), k, ptr(off),
                                              ptr(cap), None if rev is None else ptr(rev), 0)
@@ -294,16 +341,19 @@ class Graph(Handle):
 
     def set_edge_capacity(self, edge, capacity, rcapacity):
         """New absolute capacities of edge id `edge` (before or after maxflow)."""
-        st = fn("gcut_graph_set_edge_capacity")(self._handle(), int(edge), float(capacity),
-                                                float(rcapacity))
-        self._check(st, "set_edge_capacity(%d)" % int(edge))
+        edge = index_arg(edge, "set_edge_capacity", "edge")
+        st = fn("gcut_graph_set_edge_capacity")(
+            self._handle(), edge, real_arg(capacity, "set_edge_capacity", "capacity"),
+            real_arg(rcapacity, "set_edge_capacity", "rcapacity"))
+        self._check(st, "set_edge_capacity(%d)" % edge)
 
     def edge_flow(self, edge):
         """(flow i->j, residual forward, residual reverse) of edge id `edge`."""
         f, a, b = ctypes.c_double(), ctypes.c_double(), ctypes.c_double()
-        st = fn("gcut_graph_edge_flow")(self._handle(), int(edge), ctypes.byref(f),
+        edge = index_arg(edge, "edge_flow", "edge")
+        st = fn("gcut_graph_edge_flow")(self._handle(), edge, ctypes.byref(f),
                                         ctypes.byref(a), ctypes.byref(b))
-        self._check(st, "edge_flow(%d)" % int(edge))
+        self._check(st, "edge_flow(%d)" % edge)
         return f.value, a.value, b.value
 
     # ---- terminal edges -----------------------------------------------------------
@@ -331,10 +381,12 @@ class Graph(Handle):
 
     def add_tedge(self, i, cap_source, cap_sink):
         """Add cap_source to SOURCE->i and cap_sink to i->SINK (either sign)."""
-        i = int(i)
+        if type(i) is not int:
+            i = _ffi._int_value(i, "add_tedge", "node i")
         if i < 0 or i >= self._n:
             raise RangeError("add_tedge: node %d not in [0,%d)" % (i, self._n))
-        cs, ct = float(cap_source), float(cap_sink)
+        cs = real_arg(cap_source, "add_tedge", "cap_source")
+        ct = real_arg(cap_sink, "add_tedge", "cap_sink")
         if cs != cs or ct != ct:
             raise InvalidArgument("add_tedge(%d): capacity is NaN" % i)
         cs, ct, c = self._shift_pair(cs, ct)
@@ -345,8 +397,10 @@ class Graph(Handle):
         """Bulk add_tedge (numpy vectors, capacities broadcast; ids may repeat).
         Either all are added or none."""
         ids = np.asarray(i)
-        cs = np.broadcast_to(np.asarray(cap_source, np.float64), ids.shape).ravel()
-        ct = np.broadcast_to(np.asarray(cap_sink, np.float64), ids.shape).ravel()
+        cs = broadcast(as_real(cap_source, "add_tedges: cap_source"), ids.shape,
+                       "add_tedges: cap_source").ravel()
+        ct = broadcast(as_real(cap_sink, "add_tedges: cap_sink"), ids.shape,
+                       "add_tedges: cap_sink").ravel()
         ids = as_index(ids, "add_tedges: i").ravel()
         k = ids.size
         if k == 0:
@@ -375,8 +429,11 @@ class Graph(Handle):
         nodeids = np.asarray(nodeids)
         if nodeids.size == 0:
             return
-        self.add_tedges(nodeids, np.broadcast_to(np.asarray(sourcecaps, np.float64), nodeids.shape),
-                        np.broadcast_to(np.asarray(sinkcaps, np.float64), nodeids.shape))
+        self.add_tedges(nodeids,
+                        broadcast(as_real(sourcecaps, "add_grid_tedges: sourcecaps"), nodeids.shape,
+                                  "add_grid_tedges: sourcecaps", "nodeids' shape"),
+                        broadcast(as_real(sinkcaps, "add_grid_tedges: sinkcaps"), nodeids.shape,
+                                  "add_grid_tedges: sinkcaps", "nodeids' shape"))
 
     # ---- solving --------------------------------------------------------------------
     def flush(self):
@@ -397,11 +454,12 @@ class Graph(Handle):
 
     def get_segment(self, i):
         """0 (SOURCE) or 1 (SINK) side of node i in the last minimum cut."""
-        r = fn("gcut_graph_segment")(self._handle(), int(i))
+        i = index_arg(i, "get_segment", "node")
+        r = fn("gcut_graph_segment")(self._handle(), i)
         if r < 0:
             if not self._solved:
-                raise RuntimeError("get_segment: no maxflow has run")
-            raise RangeError("get_segment: node %d not in [0,%d)" % (int(i), self._n))
+                raise MisuseError("get_segment: no maxflow has run")
+            raise RangeError("get_segment: node %d not in [0,%d)" % (i, self._n))
         return int(r)
 
     def get_segments(self):
@@ -421,10 +479,13 @@ class Graph(Handle):
 
     def mark_node(self, i):
         """Make the next maxflow(reuse_trees=True) revisit node i."""
-        self._check(fn("gcut_graph_mark_node")(self._handle(), int(i)), "mark_node(%d)" % int(i))
+        i = index_arg(i, "mark_node", "node")
+        self._check(fn("gcut_graph_mark_node")(self._handle(), i), "mark_node(%d)" % i)
 
     def mark_grid_nodes(self, nodeids):
-        for i in as_index(nodeids, "mark_grid_nodes"):
+        ids = as_index(nodeids, "mark_grid_nodes")
+        self._check_ids(ids, "mark_grid_nodes")       # all or nothing
+        for i in ids:
             self.mark_node(int(i))
 
     @property
@@ -434,12 +495,13 @@ class Graph(Handle):
     # ---- misc ----------------------------------------------------------------------
     def set_option(self, name, value):
         """name: 'max_nodes', 'max_arcs', 'memory_limit', 'algorithm', 'order', 'threads'."""
-        key = _OPTIONS[name] if isinstance(name, str) else int(name)
-        self._check(fn("gcut_graph_set_option")(self._handle(), key, float(value)),
+        key = _option_key(name, "set_option")
+        self._check(fn("gcut_graph_set_option")(self._handle(), key,
+                                                real_arg(value, "set_option(%s)" % (name,))),
                     "set_option(%s)" % name)
 
     def get_option(self, name):
-        key = _OPTIONS[name] if isinstance(name, str) else int(name)
+        key = _option_key(name, "get_option")
         v = ctypes.c_double()
         self._check(fn("gcut_graph_get_option")(self._handle(), key, ctypes.byref(v)),
                     "get_option(%s)" % name)

@@ -20,7 +20,8 @@ import numpy as np
 
 from . import _ffi
 from ._handle import Handle
-from ._ffi import fn, ptr, as_index
+from ._ffi import fn, ptr, as_index, index_arg, count_arg, int_arg, real_arg, as_real, broadcast
+from .errors import InvalidArgument, Cancelled, lookup
 
 __all__ = ["MRF", "grid_offsets"]
 
@@ -35,12 +36,12 @@ def grid_offsets(connectivity):
     """Forward offsets (dx, dy, dz) of a connectivity, in the library's order
     (the order of the per-offset weight planes of MRF.set_grid)."""
     f = fn("gcut_grid_offsets")
-    n = f(int(connectivity), None)
+    c = int_arg(connectivity, "grid_offsets", "connectivity")
+    n = f(c, None)
     if n < 0:
-        from .errors import InvalidArgument
         raise InvalidArgument("grid_offsets: unknown connectivity %r" % (connectivity,))
     buf = np.zeros(3 * n, dtype=np.intc)
-    f(int(connectivity), ptr(buf))
+    f(c, ptr(buf))
     return [tuple(int(v) for v in buf[3 * k:3 * k + 3]) for k in range(n)]
 
 
@@ -53,56 +54,80 @@ class MRF(Handle):
 
     def __init__(self, n_sites, n_labels):
         h = ctypes.c_void_p()
-        st = fn("gcut_mrf_create")(ctypes.byref(h), int(n_sites), int(n_labels), None)
+        n_sites = count_arg(n_sites, "MRF", "n_sites")
+        n_labels = int_arg(n_labels, "MRF", "n_labels")
+        st = fn("gcut_mrf_create")(ctypes.byref(h), n_sites, n_labels, None)
         if st:
-            _ffi.raise_for(st, prefix="gcut_mrf_create(%d, %d): " % (int(n_sites), int(n_labels)))
+            _ffi.raise_for(st, prefix="gcut_mrf_create(%d, %d): " % (n_sites, n_labels))
         self._h = h
-        self.n_sites = int(n_sites)
-        self.n_labels = int(n_labels)
+        self.n_sites = n_sites
+        self.n_labels = n_labels
         self._progress_cb = None
 
 
     # ---- costs --------------------------------------------------------------------
     def set_data_costs(self, D):
-        """D[p, l] (n_sites x n_labels, or flat).  float32 input stays float32."""
+        """D[p, l]: shape (n_sites, n_labels), (..., n_labels) over the sites in C
+        order, or flat; any other shape is an error even when the size matches
+        (a transposed (n_labels, n_sites) array).  float32 input stays float32."""
         D = np.asarray(D)
+        n, L = self.n_sites, self.n_labels
+        if D.ndim >= 2 and (D.shape[-1] != L or int(np.prod(D.shape[:-1])) != n):
+            # a (labels, sites) or otherwise wrong array of the right size is not
+            # silently read row-major as (sites, labels)
+            raise InvalidArgument("set_data_costs: D has shape %r, expected (n_sites, n_labels) = "
+                                  "(%d, %d) (or (..., %d) over the sites, or flat)"
+                                  % (D.shape, n, L, L))
         if D.dtype == np.float32:
             a = np.ascontiguousarray(D).ravel()
             name = "gcut_mrf_set_data_costs_f"
         else:
-            a = np.ascontiguousarray(D, dtype=np.float64).ravel()
+            a = np.ascontiguousarray(as_real(D, "set_data_costs: D")).ravel()
             name = "gcut_mrf_set_data_costs"
         self._check(fn(name)(self._handle(), ptr(a), a.size), "set_data_costs")
 
     def set_smooth(self, kind, scale=1.0, trunc=-1.0):
         """kind 'potts' (V = scale*(a != b)), 'linear' (scale*min(|a-b|, trunc)),
         'quadratic' (scale*min((a-b)^2, trunc)); trunc < 0: none."""
-        k = V_KINDS[kind] if isinstance(kind, str) else int(kind)
-        self._check(fn("gcut_mrf_set_smooth")(self._handle(), k, float(scale), float(trunc)),
+        k = lookup(V_KINDS, kind, "set_smooth", "kind") if isinstance(kind, str) \
+            else int_arg(kind, "set_smooth", "kind")
+        self._check(fn("gcut_mrf_set_smooth")(self._handle(), k, real_arg(scale, "set_smooth", "scale"),
+                                              real_arg(trunc, "set_smooth", "trunc")),
                     "set_smooth(%s)" % (kind,))
 
     def set_smooth_table(self, V):
         """V[a, b], an n_labels x n_labels table."""
-        v = np.ascontiguousarray(V, dtype=np.float64).ravel()
+        V = as_real(V, "set_smooth_table: V")
+        L = self.n_labels
+        if V.ndim != 1 and V.shape != (L, L):
+            raise InvalidArgument("set_smooth_table: V has shape %r, expected (%d, %d)"
+                                  % (V.shape, L, L))
+        v = np.ascontiguousarray(V).ravel()
         self._check(fn("gcut_mrf_set_smooth_table")(self._handle(), V_KINDS["table"], ptr(v), v.size),
                     "set_smooth_table")
 
     def set_smooth_convex(self, v):
         """V(a, b) = v[|a - b|], v of length n_labels, convex."""
-        v = np.ascontiguousarray(v, dtype=np.float64).ravel()
+        v = np.ascontiguousarray(as_real(v, "set_smooth_convex: v")).ravel()
         self._check(fn("gcut_mrf_set_smooth_table")(self._handle(), V_KINDS["convex"], ptr(v), v.size),
                     "set_smooth_convex")
 
     # ---- neighbourhood ---------------------------------------------------------------
     def add_neighbors(self, s1, s2, w=None):
         """Pairs (s1[k], s2[k]) with weights w[k] >= 0 (None: all 1)."""
-        a, b = np.broadcast_arrays(np.asarray(s1), np.asarray(s2))
+        a, b = np.asarray(s1), np.asarray(s2)
+        try:
+            a, b = np.broadcast_arrays(a, b)
+        except ValueError:
+            raise ValueError("add_neighbors: s1 (shape %r) and s2 (shape %r) do not broadcast "
+                             "together" % (a.shape, b.shape))
         n = a.size
         a = as_index(a, "add_neighbors: s1")
         b = as_index(b, "add_neighbors: s2")
         ww = None
         if w is not None:
-            ww = np.ascontiguousarray(np.broadcast_to(np.asarray(w, np.float64), (n,)))
+            ww = np.ascontiguousarray(broadcast(as_real(w, "add_neighbors: w"), (n,),
+                                                "add_neighbors: w", "the pairs' shape"))
         if n == 0:
             return
         self._check(fn("gcut_mrf_add_neighbors")(self._handle(), n, ptr(a), ptr(b),
@@ -113,20 +138,25 @@ class MRF(Handle):
         """Sites form a grid; dims = (width, height[, depth]) with x fastest.
         weights: None (all 1) or an array of shape (n_offsets, n_sites) — plane k
         holds, per site p, the weight of the edge p -> p + grid_offsets(c)[k]."""
-        d = list(int(v) for v in dims) + [1] * (3 - len(dims))
+        dims = list(np.atleast_1d(np.asarray(dims, dtype=object)).tolist())
+        if not 1 <= len(dims) <= 3:
+            raise InvalidArgument("set_grid: dims must be (width,), (width, height) or (width, "
+                                  "height, depth), got %d values" % len(dims))
+        d = [count_arg(v, "set_grid", "dims entry") for v in dims] + [1] * (3 - len(dims))
+        conn = int_arg(connectivity, "set_grid", "connectivity")
         dd = np.array(d, dtype=_ffi.index_dtype)
         wv = None
         if weights is not None:
-            wv = np.ascontiguousarray(weights, dtype=np.float64).ravel()
-        self._check(fn("gcut_mrf_set_grid")(self._handle(), ptr(dd), int(connectivity),
+            wv = np.ascontiguousarray(as_real(weights, "set_grid: weights")).ravel()
+        self._check(fn("gcut_mrf_set_grid")(self._handle(), ptr(dd), conn,
                                             ptr(wv) if wv is not None else None,
                                             wv.size if wv is not None else 0),
-                    "set_grid(%r, %d)" % (tuple(d), int(connectivity)))
+                    "set_grid(%r, %d)" % (tuple(d), conn))
 
     # ---- labels ------------------------------------------------------------------------
     def set_labels(self, labels):
         """Warm start: labels[p] in 0..n_labels-1."""
-        a = np.ascontiguousarray(np.asarray(labels), dtype=np.intc).ravel()
+        a = _ffi.as_labels(labels, "set_labels")
         self._check(fn("gcut_mrf_set_labels")(self._handle(), ptr(a), a.size), "set_labels")
 
     def get_labels(self):
@@ -136,12 +166,17 @@ class MRF(Handle):
 
     # ---- options / running ---------------------------------------------------------------
     def set_option(self, key, value):
-        self._check(fn("gcut_mrf_set_option")(self._handle(), int(key), float(value)),
-                    "set_option(%d)" % int(key))
+        key = int_arg(key, "set_option", "key")
+        self._check(fn("gcut_mrf_set_option")(self._handle(), key,
+                                              real_arg(value, "set_option(%d)" % key)),
+                    "set_option(%d)" % key)
 
     def set_progress(self, callback):
         """callback(cycle, label, energy) after every move; return True to cancel
         (optimize then raises gcut.Cancelled; the best labeling so far is kept)."""
+        if callback is not None and not callable(callback):
+            raise TypeError("set_progress: callback must be callable or None, not %s"
+                            % type(callback).__name__)
         if callback is None:
             self._progress_cb = None
             self._check(fn("gcut_mrf_set_progress")(self._handle(), _ffi.PROGRESS_FN(), None),
@@ -151,7 +186,8 @@ class MRF(Handle):
         def tramp(ud, cycle, label, energy):
             try:
                 return 1 if callback(cycle, label, energy) else 0
-            except Exception:   # never let a Python exception cross the C frame
+            except Exception as exc:   # never let a Python exception cross the C frame:
+                self._progress_exc = exc   # cancel, and optimize() chains it to Cancelled
                 return 1
 
         self._progress_cb = _ffi.PROGRESS_FN(tramp)   # keep alive while set
@@ -163,17 +199,32 @@ class MRF(Handle):
         """Run 'expansion', 'swap' or 'exact'; returns the final energy.
         max_cycles None/<=0: until convergence.  seed: None/0 = labels in order,
         else shuffled with that seed.  fallback: None or 'truncate'."""
-        opt = OPTIMIZERS[optimizer] if isinstance(optimizer, str) else int(optimizer)
-        self.set_option(MAX_CYCLES, 0 if max_cycles is None else max_cycles)
-        self.set_option(SEED, 0 if seed is None else seed)
-        self.set_option(FALLBACK, FALLBACKS[fallback] if (fallback is None or isinstance(fallback, str))
-                        else int(fallback))
+        opt = lookup(OPTIMIZERS, optimizer, "optimize", "optimizer") \
+            if isinstance(optimizer, str) else int_arg(optimizer, "optimize", "optimizer")
+        fb = lookup(FALLBACKS, fallback, "optimize", "fallback") \
+            if (fallback is None or isinstance(fallback, str)) else int_arg(fallback, "optimize",
+                                                                            "fallback")
+        if progress is not None and not callable(progress):
+            raise TypeError("optimize: progress must be callable or None, not %s"
+                            % type(progress).__name__)
+        self.set_option(MAX_CYCLES, 0 if max_cycles is None else
+                        real_arg(max_cycles, "optimize", "max_cycles"))
+        self.set_option(SEED, 0 if seed is None else real_arg(seed, "optimize", "seed"))
+        self.set_option(FALLBACK, fb)
         if progress is not None:
             self.set_progress(progress)
         e = ctypes.c_double()
+        self._progress_exc = None
         try:
-            self._check(fn("gcut_mrf_optimize")(self._handle(), opt, ctypes.byref(e)),
-                        "optimize(%s)" % (optimizer,))
+            try:
+                self._check(fn("gcut_mrf_optimize")(self._handle(), opt, ctypes.byref(e)),
+                            "optimize(%s)" % (optimizer,))
+            except Cancelled as exc:
+                cause, self._progress_exc = self._progress_exc, None
+                if cause is None:
+                    raise
+                raise Cancelled("%s (the progress callback raised %s: %s)"
+                                % (exc.message, type(cause).__name__, cause)) from cause
         finally:
             if progress is not None:
                 self.set_progress(None)
@@ -188,6 +239,7 @@ class MRF(Handle):
     def stat(self, name):
         """'cycles', 'moves', 'truncated', 'maxflow_seconds', 'energy'."""
         v = ctypes.c_double()
-        self._check(fn("gcut_mrf_stat")(self._handle(), STATS[name], ctypes.byref(v)),
+        self._check(fn("gcut_mrf_stat")(self._handle(), lookup(STATS, name, "stat", "statistic"),
+                                        ctypes.byref(v)),
                     "stat(%s)" % name)
         return v.value

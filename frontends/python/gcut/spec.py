@@ -35,7 +35,7 @@ import numpy as np
 from . import _ffi
 from ._handle import Handle
 from ._ffi import fn, c_index
-from .errors import error_for_status, ParseError, InvalidArgument
+from .errors import error_for_status, ParseError, InvalidArgument, Cancelled, lookup
 
 __all__ = ["Spec"]
 
@@ -114,8 +114,19 @@ def _s(b):
     return b.decode("utf-8", "replace") if b else ""
 
 
-def _enc(s):
-    return s.encode("utf-8") if isinstance(s, str) else bytes(s)
+def _enc(s, what="name"):
+    """UTF-8 bytes of a str (bytes as they are) for a C string argument: other
+    types are a TypeError (bytes(5) would be five NUL bytes), an embedded NUL a
+    ValueError (C would read only the text before it)."""
+    if isinstance(s, str):
+        b = s.encode("utf-8")
+    elif isinstance(s, (bytes, bytearray)):
+        b = bytes(s)
+    else:
+        raise TypeError("%s must be a str, not %s" % (what, type(s).__name__))
+    if b"\0" in b:
+        raise ValueError("%s %r contains a NUL character" % (what, s))
+    return b
 
 
 def _diag_error(status, dg):
@@ -149,15 +160,20 @@ class Spec(Handle):
     def __init__(self, source, name=None):
         h = _P()
         dg = _Diag()
+        if not isinstance(source, (str, bytes, bytearray, os.PathLike)):
+            raise TypeError("Spec: source must be a file path or the spec text (str), not %s"
+                            % type(source).__name__)
         is_file = isinstance(source, (str, os.PathLike)) and "\n" not in str(source) \
             and os.path.exists(str(source))
         if is_file:
-            st = fn("gcut_spec_parse_file")(ctypes.byref(h), _enc(os.fspath(source)), None,
+            st = fn("gcut_spec_parse_file")(ctypes.byref(h), _enc(os.fspath(source), "Spec: path"), None,
                                             ctypes.byref(dg))
         else:
-            text = _enc(source)
+            # the text goes with its length: a NUL in it is the parser's to report
+            text = source.encode("utf-8") if isinstance(source, str) else bytes(source)
             st = fn("gcut_spec_parse")(ctypes.byref(h), text, len(text),
-                                       _enc(name) if name else None, None, ctypes.byref(dg))
+                                       _enc(name, "Spec: name") if name else None, None,
+                                       ctypes.byref(dg))
         if st:
             raise _diag_error(st, dg)
         self._h = h
@@ -232,16 +248,23 @@ class Spec(Handle):
     def set_param(self, name, value):
         if isinstance(value, bool):
             value = "true" if value else "false"
+        what = "set_param(%s)" % (name,)
         if isinstance(value, str):
-            st = fn("gcut_spec_set_param_str")(self._handle(), _enc(name), _enc(value))
+            st = fn("gcut_spec_set_param_str")(self._handle(), _enc(name, what + ": name"),
+                                               _enc(value, what + ": value"))
         else:
-            st = fn("gcut_spec_set_param")(self._handle(), _enc(name), float(value))
+            st = fn("gcut_spec_set_param")(self._handle(), _enc(name, what + ": name"),
+                                           _ffi.real_arg(value, what))
         self._check(st, "set_param(%s)" % name)
 
     def get_param(self, name):
         v = ctypes.c_double()
-        self._check(fn("gcut_spec_get_param")(self._handle(), _enc(name), ctypes.byref(v)),
-                    "get_param(%s)" % name)
+        what = "get_param(%s)" % (name,)
+        st = fn("gcut_spec_get_param")(self._handle(), _enc(name, what + ": name"), ctypes.byref(v))
+        if st and name not in self.params:
+            raise error_for_status(st, "%s: unknown parameter %r (the spec has %s)"
+                                   % (what, name, ", ".join(sorted(self.params)) or "none"))
+        self._check(st, what)
         return v.value
 
     def check(self):
@@ -259,6 +282,9 @@ class Spec(Handle):
             self._bind_views(name, array)
             return
         a = np.asarray(array)
+        if a.dtype.kind not in "biuf":
+            raise InvalidArgument("bind(%s): samples must be real numbers, got dtype %s"
+                                  % (name, a.dtype))
         if a.ndim == 2:
             h, w, d, c = a.shape[0], a.shape[1], 1, 1
         elif a.ndim == 3 and kind in ("volume", "seeds") and not (kind == "seeds" and a.shape[2] == 1):
@@ -272,7 +298,7 @@ class Spec(Handle):
                              % (name, a.shape))
         buf = np.ascontiguousarray(a, dtype=np.float32)
         arr = _Array(w, h, d, c, buf.ctypes.data_as(ctypes.POINTER(ctypes.c_float)))
-        self._check(fn("gcut_spec_bind")(self._handle(), _enc(name), ctypes.byref(arr)),
+        self._check(fn("gcut_spec_bind")(self._handle(), _enc(name, "bind: name"), ctypes.byref(arr)),
                     "bind(%s)" % name)
 
     def bind_view(self, name, view, image, P=None):
@@ -310,7 +336,7 @@ class Spec(Handle):
             pp = pbuf.ctypes.data_as(_pd)
         buf = np.ascontiguousarray(a, dtype=np.float32)
         arr = _Array(w, h, 1, c, buf.ctypes.data_as(ctypes.POINTER(ctypes.c_float)))
-        self._check(fn("gcut_spec_bind_view")(self._handle(), _enc(name), int(view),
+        self._check(fn("gcut_spec_bind_view")(self._handle(), _enc(name, what + ": name"), int(view),
                                               ctypes.byref(arr), pp), what)
 
     def _bind_views(self, name, views):
@@ -371,13 +397,10 @@ class Spec(Handle):
         if labels is None:
             self._check(fn("gcut_spec_set_labels")(self._handle(), None, 0), "set_labels")
             return
-        a = np.asarray(labels)
-        if a.size and not np.issubdtype(a.dtype, np.integer):
-            if not np.all(np.isfinite(a)) or not np.all(a == np.round(a)):
-                raise ValueError("set_labels: labels must be integer label indices")
-        if a.size and (a.max() > np.iinfo(np.int32).max or a.min() < np.iinfo(np.int32).min):
-            raise ValueError("set_labels: label index out of the int range")
-        buf = np.ascontiguousarray(a, dtype=np.int32).ravel()
+        try:
+            buf = _ffi.as_labels(labels, "set_labels")
+        except (TypeError, IndexError) as exc:   # ValueError, as this call always raised
+            raise InvalidArgument(str(exc)) from None
         self._check(fn("gcut_spec_set_labels")(self._handle(),
                                                buf.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
                                                buf.size), "set_labels")
@@ -399,13 +422,14 @@ class Spec(Handle):
         last `window` moves gained less than this fraction of E), window (0: the
         label count), seed (-1: the spec's).  Kept until changed."""
         if name not in RUN_OPTIONS:
-            raise KeyError("unknown run option %r (one of %s)" % (name, ", ".join(sorted(RUN_OPTIONS))))
-        self._check(fn("gcut_spec_set_run_option")(self._handle(), RUN_OPTIONS[name], float(value)),
+            lookup(RUN_OPTIONS, name, "set_run_option", "run option")
+        self._check(fn("gcut_spec_set_run_option")(self._handle(), RUN_OPTIONS[name],
+                                                   _ffi.real_arg(value, "set_run_option(%s)" % name)),
                     "set_run_option(%s)" % name)
 
     def get_run_option(self, name):
         if name not in RUN_OPTIONS:
-            raise KeyError("unknown run option %r" % (name,))
+            lookup(RUN_OPTIONS, name, "get_run_option", "run option")
         v = ctypes.c_double()
         self._check(fn("gcut_spec_get_run_option")(self._handle(), RUN_OPTIONS[name], ctypes.byref(v)),
                     "get_run_option(%s)" % name)
@@ -436,17 +460,29 @@ class Spec(Handle):
         if start is not None:
             self.set_labels(start)
         cb = None
+        raised = []
         if progress is not None:
+            if not callable(progress):
+                raise TypeError("run: progress must be callable or None, not %s"
+                                % type(progress).__name__)
+
             def tramp(ud, cycle, label, energy):
                 try:
                     return 1 if progress(cycle, label, energy) else 0
-                except Exception:
+                except Exception as exc:    # cancels; chained to the Cancelled below
+                    raised.append(exc)
                     return 1
             cb = _ffi.PROGRESS_FN(tramp)
             self._check(fn("gcut_spec_set_progress")(self._handle(), cb, None), "set_progress")
         e = ctypes.c_double()
         try:
-            self._check(fn("gcut_spec_run")(self._handle(), ctypes.byref(e)), "run")
+            try:
+                self._check(fn("gcut_spec_run")(self._handle(), ctypes.byref(e)), "run")
+            except Cancelled as exc:
+                if not raised:
+                    raise
+                raise Cancelled("%s (the progress callback raised %s: %s)"
+                                % (exc.message, type(raised[0]).__name__, raised[0])) from raised[0]
         finally:
             if cb is not None:
                 fn("gcut_spec_set_progress")(self._h, _ffi.PROGRESS_FN(), None)

@@ -38,7 +38,7 @@ Differences, on purpose:
 import numpy as np
 
 from ..mrf import MRF, grid_offsets
-from ..errors import UnsupportedError
+from ..errors import UnsupportedError, GcutOverflowError
 
 __all__ = ["GCO", "cut_grid_graph", "cut_grid_graph_simple", "cut_general_graph",
            "get_images_edges_vh", "get_images_edges_diag", "grid_energy", "general_energy",
@@ -86,10 +86,22 @@ def _is_int(a):
     return np.asarray(a).dtype in _int_types
 
 
-def _conv(a, is_float, precision):
+def _conv(a, is_float, precision, what="costs"):
+    """gco's int32 conversion, checked: a NaN, an infinity or a value outside
+    int32 (after the scaling) raises instead of wrapping into a valid cost."""
     a = np.asarray(a)
     if is_float:
-        return (a * precision).astype(np.intc)
+        with np.errstate(over="ignore", invalid="ignore"):
+            a = a * precision
+    if a.size:
+        lo, hi = a.min(), a.max()
+        if not (np.iinfo(np.intc).min <= float(lo) and float(hi) <= np.iinfo(np.intc).max):
+            bad = a.ravel()[int(np.argmax(~((a >= np.iinfo(np.intc).min)
+                                            & (a <= np.iinfo(np.intc).max)).ravel()))]
+            raise GcutOverflowError(
+                "%s: value %r%s does not fit gco's int32 costs" % (
+                    what, (bad / precision if is_float else bad).item(),
+                    (" (x %d)" % precision) if is_float else ""))
     return a.astype(np.intc)
 
 
@@ -116,7 +128,8 @@ def get_images_edges_diag(height, width):
 
 
 def _sizecheck(n_edges, w):
-    assert n_edges == len(w), "different sizes of edges %i and weights %i" % (n_edges, len(w))
+    if n_edges != len(w):     # gco's AssertionError, also under python -O
+        raise AssertionError("different sizes of edges %i and weights %i" % (n_edges, len(w)))
 
 
 def _prepare_grid(unary_cost, pairwise_cost, cost_v, cost_h, cost_dr, cost_dl):
@@ -129,9 +142,12 @@ def _prepare_grid(unary_cost, pairwise_cost, cost_v, cost_h, cost_dr, cost_dl):
             "Unary and pairwise potentials should have consistent types. "
             "Either integers of floats. Mixed types or other types are not supported.")
     unary_cost = np.asarray(unary_cost)
+    if unary_cost.ndim != 3:
+        raise ShapeMismatchError("unary_cost must be (height, width, n_labels), got shape %r"
+                                 % (unary_cost.shape,))
     height, width, n_labels = unary_cost.shape
     D = _conv(unary_cost.reshape([height * width, n_labels]), energy_is_float,
-              _UNARY_FLOAT_PRECISION)
+              _UNARY_FLOAT_PRECISION, "unary_cost")
     v_w = np.asarray(cost_v).flatten()
     _sizecheck((height - 1) * width, v_w)
     h_w = np.asarray(cost_h).flatten()
@@ -145,9 +161,9 @@ def _prepare_grid(unary_cost, pairwise_cost, cost_v, cost_h, cost_dr, cost_dl):
         _sizecheck((height - 1) * (width - 1), dl_w)
         parts += [dr_w, dl_w]
     # gco concatenates all weights (np.r_) before converting: same common dtype here
-    W = _conv(np.concatenate(parts), energy_is_float, _PAIRWISE_FLOAT_PRECISION)
+    W = _conv(np.concatenate(parts), energy_is_float, _PAIRWISE_FLOAT_PRECISION, "edge costs")
     _check_smooth(pairwise_cost, n_labels)
-    V = _conv(pairwise_cost, energy_is_float, _SMOOTH_COST_PRECISION)
+    V = _conv(pairwise_cost, energy_is_float, _SMOOTH_COST_PRECISION, "pairwise_cost")
     nv, nh = v_w.size, h_w.size
     planes = {"v": W[:nv].reshape(height - 1, width), "h": W[nv:nv + nh].reshape(height, width - 1)}
     if diag:
@@ -379,6 +395,9 @@ def cut_grid_graph_simple(unary_cost, pairwise_cost, n_iter=-1, connect=4, algor
     """cut_grid_graph with all edge weights 1 (diagonals sqrt(2), cast to the
     unary dtype as gco does, when connect == 8)."""
     unary_cost = np.asarray(unary_cost)
+    if unary_cost.ndim != 3:
+        raise ShapeMismatchError("unary_cost must be (height, width, n_labels), got shape %r"
+                                 % (unary_cost.shape,))
     height, width, n_labels = unary_cost.shape
     cost_v = np.ones((height - 1, width), dtype=unary_cost.dtype)
     cost_h = np.ones((height, width - 1), dtype=unary_cost.dtype)
@@ -396,6 +415,11 @@ def _prepare_general(edges, edge_weights, unary_cost, pairwise_cost, down_weight
     unary_cost = np.asarray(unary_cost)
     edge_weights = np.asarray(edge_weights)
     edges = np.asarray(edges)
+    if unary_cost.ndim != 2:
+        raise ShapeMismatchError("unary_cost must be (n_sites, n_labels), got shape %r"
+                                 % (unary_cost.shape,))
+    if edges.size and (edges.ndim != 2 or edges.shape[1] < 2):
+        raise ShapeMismatchError("edges must be (n_edges, 2), got shape %r" % (edges.shape,))
     n_sites, n_labels = unary_cost.shape
     if pairwise_cost is None:
         pairwise_cost = (1 - np.eye(n_labels, dtype=unary_cost.dtype))
@@ -408,12 +432,15 @@ def _prepare_general(edges, edge_weights, unary_cost, pairwise_cost, down_weight
             "Either integers of floats. Mixed types or other types are not supported.")
     if energy_is_float:
         if down_weight_factor is None:
-            max_arr = max(np.abs(unary_cost).max(),
-                          np.abs(edge_weights).max() * pairwise_cost.max())
+            max_arr = max(np.abs(unary_cost).max(initial=0),
+                          np.abs(edge_weights).max(initial=0) * pairwise_cost.max(initial=0))
             down_weight_factor = max_arr + _SMALL_CONSTANT
-        D = _conv(unary_cost / down_weight_factor, True, _UNARY_FLOAT_PRECISION)
+        if not down_weight_factor > 0 or not np.isfinite(down_weight_factor):
+            raise ValueError("down_weight_factor must be finite and > 0, got %r"
+                             % (down_weight_factor,))
+        D = _conv(unary_cost / down_weight_factor, True, _UNARY_FLOAT_PRECISION, "unary_cost")
     else:
-        D = unary_cost.astype(np.intc)
+        D = _conv(unary_cost, False, 1, "unary_cost")
     if edges.size:
         s1, s2 = edges[:, 0], edges[:, 1]
         if s1.min() < 0 or s1.max() >= n_sites or s2.min() < 0 or s2.max() >= n_sites:
@@ -421,11 +448,11 @@ def _prepare_general(edges, edge_weights, unary_cost, pairwise_cost, down_weight
     else:
         s1 = s2 = np.zeros(0, dtype=np.intc)
     if energy_is_float:
-        W = _conv(edge_weights / down_weight_factor, True, _PAIRWISE_FLOAT_PRECISION)
+        W = _conv(edge_weights / down_weight_factor, True, _PAIRWISE_FLOAT_PRECISION, "edge_weights")
     else:
-        W = edge_weights.astype(np.intc)
+        W = _conv(edge_weights, False, 1, "edge_weights")
     _check_smooth(pairwise_cost, n_labels)
-    V = _conv(pairwise_cost, energy_is_float, _SMOOTH_COST_PRECISION)
+    V = _conv(pairwise_cost, energy_is_float, _SMOOTH_COST_PRECISION, "pairwise_cost")
     keep = s1 != s2
     return D, V, s1[keep], s2[keep], np.broadcast_to(W, s1.shape)[keep], n_sites, n_labels
 

@@ -18,6 +18,7 @@ fastmin.aexpansion_grid / abswap_grid run libgcut's multi-label optimizers.
 
 import numpy as np
 
+from .. import _ffi
 from ..graph import Graph as _Graph, vonNeumann_structure, moore_structure
 
 __all__ = ["Graph", "GraphFloat", "GraphInt", "vonNeumann_structure", "moore_structure"]
@@ -43,11 +44,17 @@ class GraphInt(_Compat):
         _Graph.__init__(self, est_node_num, est_edge_num)
 
     @staticmethod
-    def _t(a):
-        return np.trunc(np.asarray(a, dtype=np.float64))
+    def _t(a, what="capacities"):
+        return np.trunc(_ffi.as_real(a, what))
+
+    @staticmethod
+    def _t1(v, what):
+        # trunc as the bulk calls do: GCUT_INF stays infinite (int(inf) would raise)
+        return float(np.trunc(_ffi.real_arg(v, what)))
 
     def add_edge(self, i, j, capacity, rcapacity):
-        return _Graph.add_edge(self, i, j, int(capacity), int(rcapacity))
+        return _Graph.add_edge(self, i, j, self._t1(capacity, "add_edge: capacity"),
+                               self._t1(rcapacity, "add_edge: rcapacity"))
 
     def add_edges(self, i, j, capacity, rev_capacity=0):
         _Graph.add_edges(self, i, j, self._t(capacity), self._t(rev_capacity))
@@ -64,7 +71,8 @@ class GraphInt(_Compat):
         _Graph.add_grid_edges(self, nodeids, self._t(w), structure, symmetric, periodic)
 
     def add_tedge(self, i, cap_source, cap_sink):
-        _Graph.add_tedge(self, i, int(cap_source), int(cap_sink))
+        _Graph.add_tedge(self, i, self._t1(cap_source, "add_tedge: cap_source"),
+                         self._t1(cap_sink, "add_tedge: cap_sink"))
 
     def add_tedges(self, i, cap_source, cap_sink):
         _Graph.add_tedges(self, i, self._t(cap_source), self._t(cap_sink))
@@ -101,7 +109,10 @@ def _grid_move(unary, binary, max_cycles, labels, optimizer):
     if len(shape) > 3:
         raise ValueError("gcut grids have at most 3 dimensions, got %d" % len(shape))
     if labels is None:
-        labels = np.argmin(unary, axis=-1)
+        labels = np.asarray(np.argmin(unary, axis=-1))
+    elif not isinstance(labels, np.ndarray):
+        raise TypeError("labels must be a numpy array (it is updated in place), not %s"
+                        % type(labels).__name__)
     elif labels.shape != shape:
         raise ValueError("labels has shape %r, the grid %r" % (labels.shape, shape))
     dims = tuple(reversed(shape)) if shape else (1,)
