@@ -237,6 +237,10 @@ def test_infinite_and_huge_capacities():
         g.add_edge(0, 1, 2.0 ** 53, 0)
     with pytest.raises(gcut.GcutOverflowError):
         g.add_tedge(0, 1e308, 1e308)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")          # the shift constant overflowed with a warning
+        with pytest.raises(gcut.GcutOverflowError):
+            g.add_tedges([0, 1], -1e308, 5)
     h = graph(1)
     h.add_tedge(0, np.inf, np.inf)
     with pytest.raises(gcut.InfiniteFlowError):
@@ -521,6 +525,9 @@ def test_spec_arrays():
     for bad in (np.full((6, 8), np.nan), np.zeros((0, 8))):
         with pytest.raises(gcut.InvalidArgument):
             s.bind("image", bad)
+    # a height beyond gcut_index would wrap in the C struct (checked before the copy)
+    with pytest.raises(gcut.GcutOverflowError, match="dimension h"):
+        s.bind("image", np.broadcast_to(np.zeros((1, 1), np.uint8), (2 ** 32 + 1, 1)))
     ref = s.run(inputs={"image": img})["image"]
     for layout in (np.asfortranarray(img), img.astype(">f8"), img[::-1][::-1]):
         assert (s.run(inputs={"image": layout})["image"] == ref).all()

@@ -406,7 +406,7 @@ class Graph(Handle):
         if k == 0:
             return
         const = 0.0
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", over="ignore"):   # the library rejects those
             if cs.min() < 0 or ct.min() < 0:
                 c = np.minimum(np.minimum(cs, ct), 0.0)
                 c[np.isneginf(c)] = 0.0         # -inf: passed on, the library rejects it

@@ -141,6 +141,17 @@ def _diag_error(status, dg):
     return exc
 
 
+def _check_dims(what, **dims):
+    """Array sizes go to gcut_index / int fields: one beyond their range would
+    wrap into a small valid size (checked before the float32 copy is made)."""
+    for k, v in sorted(dims.items()):
+        lim = _ffi.INT_MAX if k == "c" else _ffi.INDEX_MAX
+        if v > lim:
+            from .errors import GcutOverflowError
+            raise GcutOverflowError("%s: array dimension %s = %d exceeds the library's range"
+                                    % (what, k, v))
+
+
 def _is_view_pair(item):
     """(image, P) -- as opposed to an image given as nested lists."""
     if isinstance(item, np.ndarray) or not isinstance(item, (tuple, list)) or len(item) != 2:
@@ -296,6 +307,7 @@ class Spec(Handle):
         else:
             raise ValueError("bind(%s): expected a 2-, 3- or 4-D array, got shape %r"
                              % (name, a.shape))
+        _check_dims("bind(%s)" % name, w=w, h=h, d=d, c=c)
         buf = np.ascontiguousarray(a, dtype=np.float32)
         arr = _Array(w, h, d, c, buf.ctypes.data_as(ctypes.POINTER(ctypes.c_float)))
         self._check(fn("gcut_spec_bind")(self._handle(), _enc(name, "bind: name"), ctypes.byref(arr)),
@@ -334,6 +346,7 @@ class Spec(Handle):
                 raise InvalidArgument("%s: P must be a 3x4 matrix, got shape %r" % (what, pm.shape))
             pbuf = np.ascontiguousarray(pm).ravel()
             pp = pbuf.ctypes.data_as(_pd)
+        _check_dims(what, w=w, h=h, c=c)
         buf = np.ascontiguousarray(a, dtype=np.float32)
         arr = _Array(w, h, 1, c, buf.ctypes.data_as(ctypes.POINTER(ctypes.c_float)))
         self._check(fn("gcut_spec_bind_view")(self._handle(), _enc(name, what + ": name"), int(view),
