@@ -1,6 +1,7 @@
 # mk/core.mk -- the libgc max-flow core (graph.c, maxflow_bk.c, dimacs.c): tests.
 #   make test-core             oracle tests (Edmonds-Karp), re-solves, bad input, OOM loop,
-#                              DIMACS files, fuzz corpus replay, exported symbols
+#                              DIMACS files, fuzz corpus replay, exported symbols, and
+#                              test_unchanged (failed calls leave graph / energy / MRF as they were)
 #   TEST_CORE_N=100000 make test-core   more random graphs
 #   make test-core-sanitize    the same under ASan+UBSan (reduced) and valgrind (reduced)
 #   make test-core-index64     the core tests with 64-bit ids (GCUT_INDEX64), reduced counts
@@ -36,6 +37,16 @@ $(BUILD)/tests/test_graph_api_san: tests/core/test_graph_api.c $(CORE_SRC) $(COR
 	@mkdir -p $(@D)
 	$(CC) $(CORE_TEST_SAN) -o $@ tests/core/test_graph_api.c $(CORE_SRC) -lm
 
+# The failure contract (gcut.h): failing calls on a graph / energy / MRF and its twin,
+# allocation failures at every k; status, message, state unchanged and usable.
+$(BUILD)/tests/test_unchanged: tests/core/test_unchanged.c tests/core/testutil.h $(LIB_A) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_CFLAGS) -o $@ tests/core/test_unchanged.c $(LIB_A) $(OPT_LIBS) -lm
+
+$(BUILD)/tests/test_unchanged_san: tests/core/test_unchanged.c tests/core/testutil.h $(CORE_SRC) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_SAN) -o $@ tests/core/test_unchanged.c $(CORE_SRC) -lm
+
 # DIMACS fuzz target: corpus replay without libFuzzer (scripts/ci-fuzz.sh fuzzes it).
 $(BUILD)/tests/fuzz_dimacs_replay: tests/fuzz/fuzz_dimacs.c tests/fuzz/regression_driver.c $(LIB_A) $(CORE_HDR)
 	@mkdir -p $(@D)
@@ -69,9 +80,10 @@ test-core-csr: $(BUILD)/tests/csr/test_maxflow $(BUILD)/tests/csr/test_graph_api
 	$(BUILD)/tests/csr/test_graph_api
 
 test-core: $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/fuzz_dimacs_replay \
-           $(BUILD)/tests/test_graph_api $(LIB_SO)
+           $(BUILD)/tests/test_graph_api $(BUILD)/tests/test_unchanged $(LIB_SO)
 	$(BUILD)/tests/test_maxflow $(TEST_CORE_N) 1
 	$(BUILD)/tests/test_graph_api
+	$(BUILD)/tests/test_unchanged 400 1
 	$(BUILD)/tests/test_dimacs tests/core/dimacs $(BUILD)/tests/test_dimacs.cut
 	$(BUILD)/tests/fuzz_dimacs_replay tests/fuzz/corpus/fuzz_dimacs
 	scripts/check_symbols.sh $(LIB_LINK)
@@ -79,16 +91,20 @@ test-core: $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests
 test-core-sanitize: $(BUILD)/tests/test_maxflow_san $(BUILD)/tests/test_maxflow \
                     $(BUILD)/tests/test_dimacs_san $(BUILD)/tests/test_dimacs \
                     $(BUILD)/tests/fuzz_dimacs_replay_san $(BUILD)/tests/test_graph_api_san \
-                    $(BUILD)/tests/test_graph_api
+                    $(BUILD)/tests/test_graph_api $(BUILD)/tests/test_unchanged_san \
+                    $(BUILD)/tests/test_unchanged
 	$(BUILD)/tests/test_graph_api_san
 	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_graph_api
+	$(BUILD)/tests/test_unchanged_san 200 3
+	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_unchanged 40 5
 	$(BUILD)/tests/fuzz_dimacs_replay_san tests/fuzz/corpus/fuzz_dimacs
 	$(BUILD)/tests/test_maxflow_san 2000 3
 	$(BUILD)/tests/test_dimacs_san tests/core/dimacs $(BUILD)/tests/test_dimacs_san.cut
 	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_maxflow 300 4
 	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_dimacs tests/core/dimacs $(BUILD)/tests/test_dimacs_vg.cut
 
-ALL_TARGETS += $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/test_graph_api $(BUILD)/tests/fuzz_dimacs_replay
+ALL_TARGETS += $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/test_graph_api \
+               $(BUILD)/tests/test_unchanged $(BUILD)/tests/fuzz_dimacs_replay
 TEST_TARGETS += test-core test-core-index64 test-core-csr
 SANITIZE_TARGETS += test-core-sanitize
 

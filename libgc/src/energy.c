@@ -410,11 +410,13 @@ gcut_status gcut_energy_set_option(gcut_energy *e, int option, double value)
 
 gcut_status gcut_energy_get_option(const gcut_energy *e, int option, double *value)
 {
-    if (e == NULL || value == NULL) return GCUT_EINVAL;
+    if (e == NULL) return GCUT_EINVAL;
+    if (value == NULL) return fail((gcut_energy *)e, GCUT_EINVAL, "get_option: NULL value");
     switch (option) {
     case GCUT_ENERGY_OPT_TOLERANCE: *value = e->tol; return GCUT_OK;
     case GCUT_ENERGY_OPT_MEMORY_LIMIT: *value = (double)e->mem.limit; return GCUT_OK;
-    default: return GCUT_EINVAL;
+    default:
+        return fail((gcut_energy *)e, GCUT_EINVAL, "get_option: unknown option %d", option);
     }
 }
 
@@ -831,7 +833,10 @@ static gcut_status build(gcut_energy *e, int reuse)
     if (!reuse) {
         if (e->g == NULL) {
             rc = gcut_graph_create(&e->g, e->nvars + e->ntrip, e->npairs + 3 * e->ntrip, &e->mem.a);
-            if (rc != GCUT_OK) { e->g = NULL; return fail(e, rc, "minimize: cannot create graph"); }
+            if (rc != GCUT_OK) {
+                e->g = NULL;
+                return fail(e, rc, "minimize: cannot create graph: %s", gcut_strerror(rc));
+            }
         } else {
             gcut_graph_reset(e->g);
         }
@@ -1024,9 +1029,14 @@ int gcut_energy_value(const gcut_energy *e, gcut_index x)
 
 gcut_status gcut_energy_get_values(const gcut_energy *e, unsigned char *out, size_t n)
 {
-    if (e == NULL || (out == NULL && n > 0)) return GCUT_EINVAL;
-    if (n != (size_t)e->nvars) return GCUT_EINVAL;
-    if (e->nsolved != e->nvars) return GCUT_EMISUSE;
+    gcut_energy *em = (gcut_energy *)e; /* only the message is written */
+    if (e == NULL) return GCUT_EINVAL;
+    if (out == NULL && n > 0) return fail(em, GCUT_EINVAL, "get_values: NULL output");
+    if (n != (size_t)e->nvars)
+        return fail(em, GCUT_EINVAL, "get_values: n = %lu but the energy has %ld variables",
+                    (unsigned long)n, (long)e->nvars);
+    if (e->nsolved != e->nvars)
+        return fail(em, GCUT_EMISUSE, "get_values: not minimized since variables were added");
     {
         size_t k;
         for (k = 0; k < n; k++) out[k] = e->v[k].x;
@@ -1037,8 +1047,13 @@ gcut_status gcut_energy_get_values(const gcut_energy *e, unsigned char *out, siz
 gcut_status gcut_energy_evaluate(const gcut_energy *e, const unsigned char *x, size_t n,
                                  double *value)
 {
-    if (e == NULL || value == NULL || (x == NULL && n > 0)) return GCUT_EINVAL;
-    if (n != (size_t)e->nvars) return GCUT_EINVAL;
+    gcut_energy *em = (gcut_energy *)e; /* only the message is written */
+    if (e == NULL) return GCUT_EINVAL;
+    if (value == NULL || (x == NULL && n > 0))
+        return fail(em, GCUT_EINVAL, "evaluate: NULL argument");
+    if (n != (size_t)e->nvars)
+        return fail(em, GCUT_EINVAL, "evaluate: n = %lu but the energy has %ld variables",
+                    (unsigned long)n, (long)e->nvars);
     *value = eval(e, x);
     return GCUT_OK;
 }
@@ -1049,7 +1064,8 @@ gcut_status gcut_energy_graph_size(const gcut_energy *e, gcut_index *nodes, gcut
     if (e->g == NULL || !e->built) {
         if (nodes) *nodes = 0;
         if (edges) *edges = 0;
-        return GCUT_EMISUSE;
+        return fail((gcut_energy *)e, GCUT_EMISUSE,
+                    "graph_size: no graph (not minimized, or the last minimize failed)");
     }
     if (nodes) *nodes = gcut_graph_node_count(e->g);
     if (edges) *edges = gcut_graph_edge_count(e->g);

@@ -513,8 +513,12 @@ gcut_status gcut_mrf_set_labels(gcut_mrf *m, const int *labels, size_t n)
 
 gcut_status gcut_mrf_get_labels(const gcut_mrf *m, int *labels, size_t n)
 {
-    if (m == NULL || labels == NULL || n != (size_t)m->n)
+    if (m == NULL)
         return GCUT_EINVAL;
+    if (labels == NULL || n != (size_t)m->n) /* only the message is written */
+        return gcut__fail(((gcut_mrf *)m)->err, GCUT_EINVAL,
+                          "gcut_mrf_get_labels: need %lu labels, got %lu%s", (unsigned long)m->n,
+                          (unsigned long)n, labels == NULL ? " (NULL array)" : "");
     memcpy(labels, m->f, n * sizeof(int));
     return GCUT_OK;
 }
@@ -553,16 +557,20 @@ double gcut__mrf_energy_of(const gcut_mrf *m, const int *f)
 
 gcut_status gcut_mrf_energy(const gcut_mrf *m, double *energy)
 {
-    if (m == NULL || energy == NULL)
+    if (m == NULL)
         return GCUT_EINVAL;
+    if (energy == NULL)
+        return gcut__fail(((gcut_mrf *)m)->err, GCUT_EINVAL, "gcut_mrf_energy: NULL energy");
     *energy = gcut__mrf_energy_of(m, m->f);
     return GCUT_OK;
 }
 
 gcut_status gcut_mrf_stat(const gcut_mrf *m, int stat, double *value)
 {
-    if (m == NULL || value == NULL)
+    if (m == NULL)
         return GCUT_EINVAL;
+    if (value == NULL)
+        return gcut__fail(((gcut_mrf *)m)->err, GCUT_EINVAL, "gcut_mrf_stat: NULL value");
     switch (stat) {
     case GCUT_STAT_CYCLES: *value = m->st_cycles; break;
     case GCUT_STAT_MOVES: *value = m->st_moves; break;
@@ -572,7 +580,9 @@ gcut_status gcut_mrf_stat(const gcut_mrf *m, int stat, double *value)
     case GCUT_STAT_SKIPPED: *value = m->st_skipped; break;
     case GCUT_STAT_FOLDS: *value = m->st_folds; break;
     case GCUT_STAT_SECONDS: *value = m->st_seconds; break;
-    default: return GCUT_EINVAL;
+    default:
+        return gcut__fail(((gcut_mrf *)m)->err, GCUT_EINVAL, "gcut_mrf_stat: unknown statistic %d",
+                          stat);
     }
     return GCUT_OK;
 }
@@ -680,22 +690,25 @@ gcut_status gcut_mrf_optimize(gcut_mrf *m, int optimizer, double *energy)
     if (!m->have_smooth)
         return gcut__fail(m->err, GCUT_EMISUSE,
                           "gcut_mrf_optimize: no smoothness (call gcut_mrf_set_smooth first)");
+    /* the condition check first: a refused run changes nothing (not the statistics
+       of the last run either) */
+    if (optimizer == GCUT_OPT_EXACT)
+        st = gcut__mrf_check_convex(m);
+    else if (m->fallback != GCUT_FALLBACK_NONE)
+        st = GCUT_OK;
+    else if (optimizer == GCUT_OPT_EXPANSION)
+        st = gcut__mrf_check_metric(m);
+    else
+        st = gcut__mrf_check_semimetric(m);
+    if (st != GCUT_OK)
+        return st;
     m->st_cycles = m->st_moves = m->st_trunc = m->st_mfsec = 0;
     m->st_skipped = m->st_folds = m->st_seconds = 0;
     t0 = gcut__seconds();
-    if (optimizer == GCUT_OPT_EXACT) {
-        if ((st = gcut__mrf_check_convex(m)) != GCUT_OK)
-            return st;
+    if (optimizer == GCUT_OPT_EXACT)
         st = gcut__mrf_exact(m);
-    } else if (optimizer == GCUT_OPT_EXPANSION) {
-        if (m->fallback == GCUT_FALLBACK_NONE && (st = gcut__mrf_check_metric(m)) != GCUT_OK)
-            return st;
-        st = gcut__mrf_moves(m, 0);
-    } else {
-        if (m->fallback == GCUT_FALLBACK_NONE && (st = gcut__mrf_check_semimetric(m)) != GCUT_OK)
-            return st;
-        st = gcut__mrf_moves(m, 1);
-    }
+    else
+        st = gcut__mrf_moves(m, optimizer == GCUT_OPT_SWAP);
     m->st_energy = gcut__mrf_energy_of(m, m->f);
     m->st_seconds = gcut__seconds() - t0;
     if (energy != NULL)
