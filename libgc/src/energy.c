@@ -95,6 +95,16 @@ static gcut_status fail(gcut_energy *e, gcut_status code, const char *fmt, ...)
     return code;
 }
 
+/* The energy's own allocation failed: GCUT_ELIMIT when GCUT_ENERGY_OPT_MEMORY_LIMIT
+ * refused it, else GCUT_ENOMEM; what names the call and the table. */
+static gcut_status nomem(gcut_energy *e, const char *what)
+{
+    if (e->mem.refused)
+        return fail(e, GCUT_ELIMIT, "%s: memory limit of %lu bytes exceeded (%lu in use)", what,
+                    (unsigned long)e->mem.limit, (unsigned long)e->mem.live);
+    return fail(e, GCUT_ENOMEM, "%s: out of memory", what);
+}
+
 static gcut_status check_value(gcut_energy *e, const char *fn, double v)
 {
     if (v != v) return fail(e, GCUT_EINVAL, "%s: value is NaN", fn);
@@ -225,14 +235,14 @@ static gcut_status reserve(gcut_energy *e, gcut_index more, gcut_index moret)
     if (more > GCUT_INDEX_MAX - e->npairs || moret > GCUT_INDEX_MAX - e->ntrip)
         return fail(e, GCUT_EOVERFLOW, "energy: too many terms");
     if (grow(&e->mem, (void **)&e->pairs, &e->cappairs, e->npairs + more, sizeof(pair_t)))
-        return fail(e, GCUT_ENOMEM, "energy: out of memory (pairs)");
+        return nomem(e, "energy (pairs)");
     if (moret > 0) {
         if (grow(&e->mem, (void **)&e->trip, &e->captrip, e->ntrip + moret, sizeof(triple_t)))
-            return fail(e, GCUT_ENOMEM, "energy: out of memory (triples)");
+            return nomem(e, "energy (triples)");
         want = e->thcap ? e->thcap : 32;
         while ((size_t)(e->ntrip + moret) * 2 > want) want *= 2;
         if (want != e->thcap && rehash3(e, want))
-            return fail(e, GCUT_ENOMEM, "energy: out of memory (triple table)");
+            return nomem(e, "energy (triple table)");
     }
     return GCUT_OK;
 }
@@ -450,7 +460,7 @@ gcut_status gcut_energy_add_vars(gcut_energy *e, gcut_index n, gcut_index *first
                     (long)n);
     need = e->nvars + n;
     if (grow(&e->mem, (void **)&e->v, &e->capvars, need, sizeof(var_t)))
-        return fail(e, GCUT_ENOMEM, "add_vars: out of memory");
+        return nomem(e, "add_vars");
     for (k = e->nvars; k < need; k++) {
         var_t *v = &e->v[k];
         v->a = 0.0; v->tu = 0.0; v->node = -1; v->head = -1;
@@ -775,11 +785,18 @@ static gcut_status gfail(gcut_energy *e, gcut_status rc, const char *what)
     return fail(e, rc, "minimize: %s: %s", what, gcut_graph_errmsg(e->g));
 }
 
+/* the energy's own graph-side tables (node_room) could not grow */
+static gcut_status gnomem(gcut_energy *e, const char *what)
+{
+    e->built = 0;
+    return nomem(e, what);
+}
+
 /* new node with zero t-links */
 static gcut_status new_node(gcut_energy *e, gcut_index *id)
 {
     gcut_status rc;
-    if (node_room(e, e->nnodes + 1)) return gfail(e, GCUT_ENOMEM, "nodes");
+    if (node_room(e, e->nnodes + 1)) return gnomem(e, "minimize (nodes)");
     rc = gcut_graph_add_nodes(e->g, 1, id);
     if (rc != GCUT_OK) return gfail(e, rc, "add node");
     e->cs[*id] = e->ct[*id] = 0.0;
@@ -844,7 +861,7 @@ static gcut_status build(gcut_energy *e, int reuse)
         for (t = 0; t < e->ntrip; t++) { e->trip[t].node = -1; e->trip[t].e0 = -1; e->trip[t].applied = 0.0; }
         /* all variable nodes at once: node v == variable v */
         e->built = 1;
-        if (node_room(e, e->nvars)) return gfail(e, GCUT_ENOMEM, "nodes");
+        if (node_room(e, e->nvars)) return gnomem(e, "minimize (nodes)");
         if (e->nvars > 0 && (rc = gcut_graph_add_nodes(e->g, e->nvars, NULL)) != GCUT_OK)
             return gfail(e, rc, "add nodes");
         for (v = 0; v < e->nvars; v++) { e->v[v].node = v; e->cs[v] = e->ct[v] = 0.0; e->v[v].tu = e->v[v].a; }

@@ -31,6 +31,8 @@ typedef struct gcut__mem {
     gcut_allocator a; /* resolved: never NULL members */
     size_t live;      /* bytes currently allocated through this object */
     size_t limit;     /* GCUT_OPT_MEMORY_LIMIT, 0 = none */
+    int refused;      /* the last growing request was refused by the limit (not by the
+                         allocator): GCUT_ELIMIT rather than GCUT_ENOMEM */
 } gcut__mem;
 
 /* Initialise from a caller allocator (NULL: malloc/realloc/free). */
