@@ -54,7 +54,8 @@ typedef struct gcut_energy gcut_energy;
 
 /* Options (gcut_energy_set_option / get_option). */
 #define GCUT_ENERGY_OPT_TOLERANCE    1 /* relative regularity tolerance, >= 0 (default 1e-9) */
-#define GCUT_ENERGY_OPT_MEMORY_LIMIT 2 /* bytes for the energy's own tables; 0 = none        */
+#define GCUT_ENERGY_OPT_MEMORY_LIMIT 2 /* bytes for the energy's own tables; 0 = none.  A call
+                                          whose tables would pass it fails with GCUT_ELIMIT */
 
 GCUT_API gcut_status gcut_energy_create(gcut_energy **out, gcut_index var_hint,
                                         gcut_index term_hint, const gcut_allocator *a);
