@@ -95,6 +95,16 @@ static gcut_status fail(gcut_energy *e, gcut_status code, const char *fmt, ...)
     return code;
 }
 
+/* The energy's own allocation failed: GCUT_ELIMIT when GCUT_ENERGY_OPT_MEMORY_LIMIT
+ * refused it, else GCUT_ENOMEM; what names the call and the table. */
+static gcut_status nomem(gcut_energy *e, const char *what)
+{
+    if (e->mem.refused)
+        return fail(e, GCUT_ELIMIT, "%s: memory limit of %lu bytes exceeded (%lu in use)", what,
+                    (unsigned long)e->mem.limit, (unsigned long)e->mem.live);
+    return fail(e, GCUT_ENOMEM, "%s: out of memory", what);
+}
+
 static gcut_status check_value(gcut_energy *e, const char *fn, double v)
 {
     if (v != v) return fail(e, GCUT_EINVAL, "%s: value is NaN", fn);
@@ -225,14 +235,14 @@ static gcut_status reserve(gcut_energy *e, gcut_index more, gcut_index moret)
     if (more > GCUT_INDEX_MAX - e->npairs || moret > GCUT_INDEX_MAX - e->ntrip)
         return fail(e, GCUT_EOVERFLOW, "energy: too many terms");
     if (grow(&e->mem, (void **)&e->pairs, &e->cappairs, e->npairs + more, sizeof(pair_t)))
-        return fail(e, GCUT_ENOMEM, "energy: out of memory (pairs)");
+        return nomem(e, "energy (pairs)");
     if (moret > 0) {
         if (grow(&e->mem, (void **)&e->trip, &e->captrip, e->ntrip + moret, sizeof(triple_t)))
-            return fail(e, GCUT_ENOMEM, "energy: out of memory (triples)");
+            return nomem(e, "energy (triples)");
         want = e->thcap ? e->thcap : 32;
         while ((size_t)(e->ntrip + moret) * 2 > want) want *= 2;
         if (want != e->thcap && rehash3(e, want))
-            return fail(e, GCUT_ENOMEM, "energy: out of memory (triple table)");
+            return nomem(e, "energy (triple table)");
     }
     return GCUT_OK;
 }
@@ -410,11 +420,13 @@ gcut_status gcut_energy_set_option(gcut_energy *e, int option, double value)
 
 gcut_status gcut_energy_get_option(const gcut_energy *e, int option, double *value)
 {
-    if (e == NULL || value == NULL) return GCUT_EINVAL;
+    if (e == NULL) return GCUT_EINVAL;
+    if (value == NULL) return fail((gcut_energy *)e, GCUT_EINVAL, "get_option: NULL value");
     switch (option) {
     case GCUT_ENERGY_OPT_TOLERANCE: *value = e->tol; return GCUT_OK;
     case GCUT_ENERGY_OPT_MEMORY_LIMIT: *value = (double)e->mem.limit; return GCUT_OK;
-    default: return GCUT_EINVAL;
+    default:
+        return fail((gcut_energy *)e, GCUT_EINVAL, "get_option: unknown option %d", option);
     }
 }
 
@@ -448,7 +460,7 @@ gcut_status gcut_energy_add_vars(gcut_energy *e, gcut_index n, gcut_index *first
                     (long)n);
     need = e->nvars + n;
     if (grow(&e->mem, (void **)&e->v, &e->capvars, need, sizeof(var_t)))
-        return fail(e, GCUT_ENOMEM, "add_vars: out of memory");
+        return nomem(e, "add_vars");
     for (k = e->nvars; k < need; k++) {
         var_t *v = &e->v[k];
         v->a = 0.0; v->tu = 0.0; v->node = -1; v->head = -1;
@@ -773,11 +785,18 @@ static gcut_status gfail(gcut_energy *e, gcut_status rc, const char *what)
     return fail(e, rc, "minimize: %s: %s", what, gcut_graph_errmsg(e->g));
 }
 
+/* the energy's own graph-side tables (node_room) could not grow */
+static gcut_status gnomem(gcut_energy *e, const char *what)
+{
+    e->built = 0;
+    return nomem(e, what);
+}
+
 /* new node with zero t-links */
 static gcut_status new_node(gcut_energy *e, gcut_index *id)
 {
     gcut_status rc;
-    if (node_room(e, e->nnodes + 1)) return gfail(e, GCUT_ENOMEM, "nodes");
+    if (node_room(e, e->nnodes + 1)) return gnomem(e, "minimize (nodes)");
     rc = gcut_graph_add_nodes(e->g, 1, id);
     if (rc != GCUT_OK) return gfail(e, rc, "add node");
     e->cs[*id] = e->ct[*id] = 0.0;
@@ -831,7 +850,10 @@ static gcut_status build(gcut_energy *e, int reuse)
     if (!reuse) {
         if (e->g == NULL) {
             rc = gcut_graph_create(&e->g, e->nvars + e->ntrip, e->npairs + 3 * e->ntrip, &e->mem.a);
-            if (rc != GCUT_OK) { e->g = NULL; return fail(e, rc, "minimize: cannot create graph"); }
+            if (rc != GCUT_OK) {
+                e->g = NULL;
+                return fail(e, rc, "minimize: cannot create graph: %s", gcut_strerror(rc));
+            }
         } else {
             gcut_graph_reset(e->g);
         }
@@ -839,7 +861,7 @@ static gcut_status build(gcut_energy *e, int reuse)
         for (t = 0; t < e->ntrip; t++) { e->trip[t].node = -1; e->trip[t].e0 = -1; e->trip[t].applied = 0.0; }
         /* all variable nodes at once: node v == variable v */
         e->built = 1;
-        if (node_room(e, e->nvars)) return gfail(e, GCUT_ENOMEM, "nodes");
+        if (node_room(e, e->nvars)) return gnomem(e, "minimize (nodes)");
         if (e->nvars > 0 && (rc = gcut_graph_add_nodes(e->g, e->nvars, NULL)) != GCUT_OK)
             return gfail(e, rc, "add nodes");
         for (v = 0; v < e->nvars; v++) { e->v[v].node = v; e->cs[v] = e->ct[v] = 0.0; e->v[v].tu = e->v[v].a; }
@@ -1024,9 +1046,14 @@ int gcut_energy_value(const gcut_energy *e, gcut_index x)
 
 gcut_status gcut_energy_get_values(const gcut_energy *e, unsigned char *out, size_t n)
 {
-    if (e == NULL || (out == NULL && n > 0)) return GCUT_EINVAL;
-    if (n != (size_t)e->nvars) return GCUT_EINVAL;
-    if (e->nsolved != e->nvars) return GCUT_EMISUSE;
+    gcut_energy *em = (gcut_energy *)e; /* only the message is written */
+    if (e == NULL) return GCUT_EINVAL;
+    if (out == NULL && n > 0) return fail(em, GCUT_EINVAL, "get_values: NULL output");
+    if (n != (size_t)e->nvars)
+        return fail(em, GCUT_EINVAL, "get_values: n = %lu but the energy has %ld variables",
+                    (unsigned long)n, (long)e->nvars);
+    if (e->nsolved != e->nvars)
+        return fail(em, GCUT_EMISUSE, "get_values: not minimized since variables were added");
     {
         size_t k;
         for (k = 0; k < n; k++) out[k] = e->v[k].x;
@@ -1037,8 +1064,13 @@ gcut_status gcut_energy_get_values(const gcut_energy *e, unsigned char *out, siz
 gcut_status gcut_energy_evaluate(const gcut_energy *e, const unsigned char *x, size_t n,
                                  double *value)
 {
-    if (e == NULL || value == NULL || (x == NULL && n > 0)) return GCUT_EINVAL;
-    if (n != (size_t)e->nvars) return GCUT_EINVAL;
+    gcut_energy *em = (gcut_energy *)e; /* only the message is written */
+    if (e == NULL) return GCUT_EINVAL;
+    if (value == NULL || (x == NULL && n > 0))
+        return fail(em, GCUT_EINVAL, "evaluate: NULL argument");
+    if (n != (size_t)e->nvars)
+        return fail(em, GCUT_EINVAL, "evaluate: n = %lu but the energy has %ld variables",
+                    (unsigned long)n, (long)e->nvars);
     *value = eval(e, x);
     return GCUT_OK;
 }
@@ -1049,7 +1081,8 @@ gcut_status gcut_energy_graph_size(const gcut_energy *e, gcut_index *nodes, gcut
     if (e->g == NULL || !e->built) {
         if (nodes) *nodes = 0;
         if (edges) *edges = 0;
-        return GCUT_EMISUSE;
+        return fail((gcut_energy *)e, GCUT_EMISUSE,
+                    "graph_size: no graph (not minimized, or the last minimize failed)");
     }
     if (nodes) *nodes = gcut_graph_node_count(e->g);
     if (edges) *edges = gcut_graph_edge_count(e->g);
