@@ -1089,6 +1089,38 @@ static int g_threads_run(unsigned long seed, count_alloc *ca, long *enomem)
     return 1;
 }
 
+/* ---- drivers shared by the graph, energy and MRF parts -------------------------- */
+
+typedef void (*script_fn)(unsigned long seed, count_alloc *ca, int oom, int inject,
+                          long *checked, long *enomem);
+
+/* Scripts of n_seeds/8 + 1 seeds from base on, each rerun with its k-th allocation
+   failing, for every k up to the allocations of a clean run; returns the runs. */
+static long oom_every_k(script_fn fn, int n_seeds, unsigned long base, long *enomem)
+{
+    long runs = 0, s;
+    count_alloc ca;
+    for (s = 0; s < n_seeds / 8 + 1 && t_failures <= 10; s++) {
+        long total, k, dummy = 0;
+        unsigned long seed = base + (unsigned long)s;
+        ca_init(&ca, -1);
+        fn(seed, &ca, 1, 0, &dummy, &dummy);
+        total = ca.count;
+        for (k = 0; k <= total && t_failures <= 10; k++) {
+            ca_init(&ca, k);
+            fn(seed, &ca, 1, 0, &dummy, enomem);
+            runs++;
+        }
+    }
+    return runs;
+}
+
+static void g_script_v(unsigned long seed, count_alloc *ca, int oom, int inject, long *checked,
+                       long *enomem)
+{
+    (void)g_script(seed, ca, oom, inject, checked, enomem);
+}
+
 static void test_graph(int n_seeds, unsigned long base)
 {
     long checked = 0, enomem = 0, runs = 0, s;
@@ -1101,18 +1133,7 @@ static void test_graph(int n_seeds, unsigned long base)
     printf("graph: %d random graphs, %ld failing calls checked (status, message, state == twin)\n",
            n_seeds, checked);
     /* the k-th allocation fails, for every k */
-    for (s = 0; s < n_seeds / 8 + 1 && t_failures <= 10; s++) {
-        long total, k, dummy = 0;
-        unsigned long seed = base + 100000 + (unsigned long)s;
-        ca_init(&ca, -1);
-        g_script(seed, &ca, 1, 0, &dummy, &dummy);
-        total = ca.count;
-        for (k = 0; k <= total && t_failures <= 10; k++) {
-            ca_init(&ca, k);
-            g_script(seed, &ca, 1, 0, &dummy, &enomem);
-            runs++;
-        }
-    }
+    runs = oom_every_k(g_script_v, n_seeds, base + 100000, &enomem);
     printf("graph: allocation failures: %ld runs, %ld ENOMEM returns checked and retried\n", runs,
            enomem);
     CHECK(enomem > 0, "no ENOMEM seen");
@@ -1583,18 +1604,7 @@ static void test_energy(int n_seeds, unsigned long base)
         e_script(base + 500000 + (unsigned long)s, &ca, 0, 1, &checked, &enomem);
     }
     printf("energy: %d random energies, %ld failing calls checked\n", n_seeds, checked);
-    for (s = 0; s < n_seeds / 8 + 1 && t_failures <= 10; s++) {
-        long total, k, dummy = 0;
-        unsigned long seed = base + 600000 + (unsigned long)s;
-        ca_init(&ca, -1);
-        e_script(seed, &ca, 1, 0, &dummy, &dummy);
-        total = ca.count;
-        for (k = 0; k <= total && t_failures <= 10; k++) {
-            ca_init(&ca, k);
-            e_script(seed, &ca, 1, 0, &dummy, &enomem);
-            runs++;
-        }
-    }
+    runs = oom_every_k(e_script, n_seeds, base + 600000, &enomem);
     printf("energy: allocation failures: %ld runs, %ld ENOMEM returns checked and retried\n", runs,
            enomem);
     CHECK(enomem > 0, "no ENOMEM seen");
@@ -2055,18 +2065,7 @@ static void test_mrf(int n_seeds, unsigned long base)
         m_script(base + 700000 + (unsigned long)s, &ca, 0, 1, &checked, &enomem);
     }
     printf("mrf: %d random MRFs, %ld failing calls checked\n", n_seeds, checked);
-    for (s = 0; s < n_seeds / 8 + 1 && t_failures <= 10; s++) {
-        long total, k, dummy = 0;
-        unsigned long seed = base + 800000 + (unsigned long)s;
-        ca_init(&ca, -1);
-        m_script(seed, &ca, 1, 0, &dummy, &dummy);
-        total = ca.count;
-        for (k = 0; k <= total && t_failures <= 10; k++) {
-            ca_init(&ca, k);
-            m_script(seed, &ca, 1, 0, &dummy, &enomem);
-            runs++;
-        }
-    }
+    runs = oom_every_k(m_script, n_seeds, base + 800000, &enomem);
     printf("mrf: allocation failures: %ld runs, %ld ENOMEM returns checked and retried\n", runs,
            enomem);
     CHECK(enomem > 0, "no ENOMEM seen");
