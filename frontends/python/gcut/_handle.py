@@ -1,7 +1,10 @@
 """Lifetime and error plumbing shared by every wrapper of a C handle."""
 
+import ctypes
+
 from . import _ffi
-from ._ffi import fn
+from ._ffi import fn, count_arg
+from .errors import InvalidArgument
 
 
 class Handle(object):
@@ -32,6 +35,21 @@ class Handle(object):
 
     def __exit__(self, *exc):
         self.close()
+
+    @staticmethod
+    def _create(c_create, cls, names, hints):
+        """A new C object from c_create(&h, hint_a, hint_b, NULL): the two size hints
+        checked (named names[0], names[1] in errors raised for class name cls)."""
+        a = count_arg(hints[0], cls, names[0])
+        b = count_arg(hints[1], cls, names[1])
+        if a < 0 or b < 0:
+            raise InvalidArgument("%s: negative size hint (%s %d, %s %d)"
+                                  % (cls, names[0], a, names[1], b))
+        h = ctypes.c_void_p()
+        st = fn(c_create)(ctypes.byref(h), a, b, None)
+        if st:
+            _ffi.raise_for(st, prefix=c_create + ": ")
+        return h
 
     def _handle(self):
         if not self._h:

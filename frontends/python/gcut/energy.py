@@ -48,16 +48,7 @@ class Energy(Handle):
     _KIND = "energy"
 
     def __init__(self, var_hint=0, term_hint=0):
-        h = ctypes.c_void_p()
-        var_hint = count_arg(var_hint, "Energy", "var_hint")
-        term_hint = count_arg(term_hint, "Energy", "term_hint")
-        if var_hint < 0 or term_hint < 0:
-            raise InvalidArgument("Energy: negative size hint (var_hint %d, term_hint %d)"
-                                  % (var_hint, term_hint))
-        st = fn("gcut_energy_create")(ctypes.byref(h), var_hint, term_hint, None)
-        if st:
-            _ffi.raise_for(st, prefix="gcut_energy_create: ")
-        self._h = h
+        self._h = self._create("gcut_energy_create", "Energy", ("var_hint", "term_hint"), (var_hint, term_hint))
         self._minimized = False
 
 

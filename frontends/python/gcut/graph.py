@@ -117,16 +117,7 @@ class Graph(Handle):
     _KIND = "graph"
 
     def __init__(self, node_hint=0, edge_hint=0):
-        h = ctypes.c_void_p()
-        node_hint = count_arg(node_hint, "Graph", "node_hint")
-        edge_hint = count_arg(edge_hint, "Graph", "edge_hint")
-        if node_hint < 0 or edge_hint < 0:
-            raise InvalidArgument("Graph: negative size hint (node_hint %d, edge_hint %d)"
-                                  % (node_hint, edge_hint))
-        st = fn("gcut_graph_create")(ctypes.byref(h), node_hint, edge_hint, None)
-        if st:
-            _ffi.raise_for(st, prefix="gcut_graph_create: ")
-        self._h = h
+        self._h = self._create("gcut_graph_create", "Graph", ("node_hint", "edge_hint"), (node_hint, edge_hint))
         self._n = 0
         self._const = 0.0   # sum of the constants c of the shifted t-link pairs
         self._solved = False
