@@ -177,7 +177,9 @@ GCUT_API gcut_status gcut_graph_maxflow(gcut_graph *g, int flags, double *flow);
 
 /* Side of node i in the minimum cut found by the last maxflow: GCUT_SOURCE or
  * GCUT_SINK (nodes in the sink search tree are GCUT_SINK, all others
- * GCUT_SOURCE); -1 if i is out of range or no maxflow has run. */
+ * GCUT_SOURCE); -1 if i is out of range, no maxflow has run, or the last one
+ * failed with GCUT_EINFINITE (no cut exists then; gcut_graph_get_segments says
+ * so with GCUT_EMISUSE).  Other maxflow failures keep the previous cut. */
 GCUT_API int gcut_graph_segment(const gcut_graph *g, gcut_index i);
 /* All sides at once: out[k] = side of node k, n must equal node_count. */
 GCUT_API gcut_status gcut_graph_get_segments(const gcut_graph *g, unsigned char *out,

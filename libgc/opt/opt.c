@@ -331,7 +331,7 @@ gcut_status gcut_graph_maxflow_opt(gcut_graph *g, int flags, double *flow, gcut_
     memset(info, 0, sizeof *info);
     info->threads_used = 1;
     if (g == NULL) return GCUT_EINVAL;
-    return opt_solve(g, flags, flow, info);
+    return gcut__graph_solved_as(g, opt_solve(g, flags, flow, info));
 }
 
 /* ---- memory planning ------------------------------------------------------------------ */

@@ -402,8 +402,15 @@ static void write_back(gcut_graph *g, const gcut__shadow *sh, const ord *o)
 
 /* ---- ordered solve ------------------------------------------------------------------------ */
 
+static gcut_status ordered_solve(gcut_graph *g, int order, double *flow, double *order_seconds);
+
 gcut_status gcut_graph_maxflow_ordered(gcut_graph *g, int order, double *flow,
                                        double *order_seconds)
+{
+    return gcut__graph_solved_as(g, ordered_solve(g, order, flow, order_seconds));
+}
+
+static gcut_status ordered_solve(gcut_graph *g, int order, double *flow, double *order_seconds)
 {
     gcut_index n, m, i;
     ord o;

@@ -818,7 +818,7 @@ gcut_status gcut_graph_maxflow_parallel(gcut_graph *g, int threads, double *flow
 {
     int used;
     double extra;
-    return gcut__parallel(g, threads, flow, &used, &extra);
+    return gcut__graph_solved_as(g, gcut__parallel(g, threads, flow, &used, &extra));
 }
 
 gcut_status gcut__parallel(gcut_graph *g, int threads, double *flow, int *used, double *extra)

@@ -93,6 +93,7 @@ static void init_fields(gcut_graph *g)
     g->flow = 0;
     g->solved = 0;
     g->ever_solved = 0;
+    g->cut_stale = 0;
     g->inf_flow = 0;
     g->n_changed = 0;
     g->all_int = 1;
@@ -1220,11 +1221,27 @@ gcut_status gcut__graph_maxflow_serial(gcut_graph *g, int flags, double *flow)
  * (make check-c89) has no such hook. */
 gcut_status gcut_graph_maxflow(gcut_graph *g, int flags, double *flow)
 {
+    gcut_status st;
+    if (g == NULL) return GCUT_EINVAL;
 #ifdef GCUT_HAVE_OPT
     /* libgc/opt walks either arc form (no conversion back to the linked form) */
-    if (g != NULL && gcut__opt_wants(g, flags)) return gcut__opt_maxflow(g, flags, flow);
+    if (gcut__opt_wants(g, flags)) st = gcut__opt_maxflow(g, flags, flow);
+    else
 #endif
-    return gcut__graph_maxflow_serial(g, flags, flow);
+        st = gcut__graph_maxflow_serial(g, flags, flow);
+    return gcut__graph_solved_as(g, st);
+}
+
+/* Every public maxflow entry ends here.  An infinite path may be found in the
+ * middle of a solve: the flow pushed so far is kept (a valid flow), but the search
+ * trees are no cut, so segments are refused until a maxflow succeeds.  Other
+ * failures leave the graph, and its last cut, as they were. */
+gcut_status gcut__graph_solved_as(gcut_graph *g, gcut_status st)
+{
+    if (g == NULL) return st;
+    if (st == GCUT_OK) g->cut_stale = 0;
+    else if (st == GCUT_EINFINITE) g->cut_stale = 1;
+    return st;
 }
 
 /* ---- results ------------------------------------------------------------------------------- */
@@ -1232,7 +1249,7 @@ gcut_status gcut_graph_maxflow(gcut_graph *g, int flags, double *flow)
 int gcut_graph_segment(const gcut_graph *g, gcut_index i)
 {
     const gcut__node *p;
-    if (g == NULL || i < 0 || i >= g->n_nodes || !g->ever_solved) return -1;
+    if (g == NULL || i < 0 || i >= g->n_nodes || !g->ever_solved || g->cut_stale) return -1;
     p = &g->nodes[i];
     return (p->parent != NONE && p->is_sink) ? GCUT_SINK : GCUT_SOURCE;
 }
@@ -1249,6 +1266,10 @@ gcut_status gcut_graph_get_segments(const gcut_graph *g, unsigned char *out, siz
                           (unsigned long)n, (long)g->n_nodes);
     if (!g->ever_solved)
         return gcut__fail(gm->errmsg, GCUT_EMISUSE, "get_segments: no maxflow has run");
+    if (g->cut_stale)
+        return gcut__fail(gm->errmsg, GCUT_EMISUSE,
+                          "get_segments: the last maxflow failed (infinite path): no cut until "
+                          "a maxflow succeeds");
     for (i = 0; i < g->n_nodes; i++) {
         const gcut__node *p = &g->nodes[i];
         out[i] = (unsigned char)((p->parent != NONE && p->is_sink) ? GCUT_SINK : GCUT_SOURCE);

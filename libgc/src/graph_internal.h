@@ -122,6 +122,8 @@ struct gcut_graph {
     int solved;          /* trees are valid (last maxflow completed); then all
                             next == GCUT__NONE except the changed nodes in Q2   */
     int ever_solved;     /* a maxflow has completed once: negative t-deltas allowed */
+    int cut_stale;       /* the last maxflow failed with GCUT_EINFINITE: the search trees
+                            are half-built, no cut until a maxflow succeeds */
     int inf_flow;        /* a node got infinite source and sink capacity         */
     gcut_index n_changed; /* nodes marked since the last solve (statistics)     */
 
@@ -185,6 +187,8 @@ int gcut__graph_check(gcut_graph *g);
 
 /* Allocation helpers distinguishing the memory limit (GCUT_ELIMIT) from a
  * failed allocation (GCUT_ENOMEM).  *p is untouched on failure. */
+/* The result of a public maxflow call, noted in g (cut_stale); returns st. */
+gcut_status gcut__graph_solved_as(gcut_graph *g, gcut_status st);
 gcut_status gcut__graph_realloc(gcut_graph *g, void **p, size_t old_n, size_t new_n,
                                 const char *what);
 

@@ -153,6 +153,21 @@ static void infinite(void)
     /* make it infinite: re-solve must report it */
     EXPECT(gcut_graph_set_edge_capacity(g, 1, GCUT_INF, 0), GCUT_OK, NULL);
     EXPECT(gcut_graph_maxflow(g, GCUT_REUSE_TREES, &flow), GCUT_EINFINITE, "maxflow: an infinite-capacity path joins source and sink");
+    /* no cut after it (the trees are half-built), until a maxflow succeeds again */
+    CHECK(gcut_graph_segment(g, 1) == -1, "segment after EINFINITE: %d", gcut_graph_segment(g, 1));
+    {
+        unsigned char segs[3];
+        EXPECT(gcut_graph_get_segments(g, segs, 3), GCUT_EMISUSE,
+               "get_segments: the last maxflow failed (infinite path): no cut until a maxflow succeeds");
+        EXPECT(gcut_graph_set_edge_capacity(g, 1, 4, GCUT_INF), GCUT_OK, NULL);
+        EXPECT(gcut_graph_maxflow(g, GCUT_REUSE_TREES, &flow), GCUT_OK, NULL);
+        CHECK(flow == 4, "flow after making the path finite again: %g", flow);
+        EXPECT(gcut_graph_get_segments(g, segs, 3), GCUT_OK, NULL);
+        CHECK(segs[0] == GCUT_SOURCE && segs[2] == GCUT_SINK, "segments after recovery");
+    }
+    /* a failure that changes nothing (bad flags) keeps the last cut */
+    EXPECT(gcut_graph_maxflow(g, 0x40, &flow), GCUT_EINVAL, NULL);
+    CHECK(gcut_graph_segment(g, 0) == GCUT_SOURCE, "cut kept after a refused maxflow");
     gcut_graph_free(g);
     /* infinite path from the start, long chain: no hang */
     g = mk(&ca, 1000);

@@ -625,3 +625,25 @@ def test_fastmin_labels_checked():
         maxflow.fastmin.aexpansion_grid(u, b, labels=np.zeros((5, 4), int))
     out = maxflow.fastmin.abswap_grid(u, b)
     assert out.shape == (4, 5) and out.min() >= 0 and out.max() <= 2
+
+
+def test_segments_refused_after_an_infinite_path_until_a_solve_succeeds():
+    # after GCUT_EINFINITE the search trees are half-built: no cut to report
+    g = gcut.Graph()
+    g.add_nodes(3)
+    g.add_tedge(0, float("inf"), 0)
+    g.add_tedge(2, 0, float("inf"))
+    g.add_edge(0, 1, float("inf"), 0)
+    e = g.add_edge(1, 2, 7, float("inf"))
+    assert g.maxflow() == 7
+    assert g.get_segment(1) == 0
+    g.set_edge_capacity(e, float("inf"), 0)
+    with pytest.raises(gcut.errors.InfiniteFlowError):
+        g.maxflow(reuse_trees=True)
+    with pytest.raises(gcut.errors.MisuseError, match="infinite path"):
+        g.get_segment(1)
+    with pytest.raises(gcut.errors.MisuseError, match="infinite path"):
+        g.get_segments()
+    g.set_edge_capacity(e, 4, float("inf"))
+    assert g.maxflow(reuse_trees=True) == 4
+    assert list(g.get_segments()) == [0, 0, 1]

@@ -25,7 +25,7 @@ import numpy as np
 from . import _ffi
 from ._handle import Handle
 from ._ffi import fn, ptr, as_index, index_arg, count_arg, real_arg, as_real, broadcast
-from .errors import InvalidArgument, RangeError, InfiniteFlowError, MisuseError, lookup
+from .errors import InvalidArgument, RangeError, InfiniteFlowError, MisuseError, lookup, EINFINITE
 
 __all__ = ["Graph", "SOURCE", "SINK", "vonNeumann_structure", "moore_structure"]
 
@@ -438,6 +438,7 @@ class Graph(Handle):
         f = ctypes.c_double(0.0)
         flags = REUSE_TREES if (reuse_trees and self._solved) else 0
         st = fn("gcut_graph_maxflow")(self._handle(), flags, ctypes.byref(f))
+        self._cut_stale = st == EINFINITE   # no cut until a maxflow succeeds
         self._check(st, "maxflow")
         self._solved = True
         self._flow = f.value + self._const
@@ -450,6 +451,9 @@ class Graph(Handle):
         if r < 0:
             if not self._solved:
                 raise MisuseError("get_segment: no maxflow has run")
+            if getattr(self, "_cut_stale", False):
+                raise MisuseError("get_segment: the last maxflow failed (infinite path): "
+                                  "no cut until a maxflow succeeds")
             raise RangeError("get_segment: node %d not in [0,%d)" % (i, self._n))
         return int(r)
 
