@@ -10,6 +10,13 @@
 #include <string.h>
 #include "gcut.h"
 
+/* each test uses only some of these helpers */
+#if defined(__GNUC__)
+#define T_MAYBE_UNUSED __attribute__((unused))
+#else
+#define T_MAYBE_UNUSED
+#endif
+
 static int t_failures = 0;
 #define CHECK(cond, ...)                                                        \
     do {                                                                        \
@@ -24,14 +31,14 @@ static int t_failures = 0;
 
 /* xorshift64* */
 typedef struct { unsigned long long s; } rng;
-static unsigned long long rng_next(rng *r)
+T_MAYBE_UNUSED static unsigned long long rng_next(rng *r)
 {
     r->s ^= r->s >> 12; r->s ^= r->s << 25; r->s ^= r->s >> 27;
     return r->s * 2685821657736338717ULL;
 }
-static void rng_seed(rng *r, unsigned long long seed) { r->s = seed * 0x9E3779B97F4A7C15ULL + 1; rng_next(r); }
-static int rng_int(rng *r, int n) { return (int)(rng_next(r) % (unsigned long long)n); }
-static double rng_unit(rng *r) { return (double)(rng_next(r) >> 11) / 9007199254740992.0; }
+T_MAYBE_UNUSED static void rng_seed(rng *r, unsigned long long seed) { r->s = seed * 0x9E3779B97F4A7C15ULL + 1; rng_next(r); }
+T_MAYBE_UNUSED static int rng_int(rng *r, int n) { return (int)(rng_next(r) % (unsigned long long)n); }
+T_MAYBE_UNUSED static double rng_unit(rng *r) { return (double)(rng_next(r) >> 11) / 9007199254740992.0; }
 
 /* Counting allocator: tracks live bytes and blocks, fails allocation number
  * fail_at (0-based; -1 never). */
@@ -40,7 +47,7 @@ typedef struct {
     long live_bytes, live_blocks, count, fail_at, max_live;
 } count_alloc;
 
-static void *ca_alloc(void *ud, size_t n)
+T_MAYBE_UNUSED static void *ca_alloc(void *ud, size_t n)
 {
     count_alloc *c = (count_alloc *)ud;
     void *p;
@@ -50,7 +57,7 @@ static void *ca_alloc(void *ud, size_t n)
     if (p) { c->live_bytes += (long)n; c->live_blocks++; if (c->live_bytes > c->max_live) c->max_live = c->live_bytes; }
     return p;
 }
-static void *ca_realloc(void *ud, void *p, size_t o, size_t n)
+T_MAYBE_UNUSED static void *ca_realloc(void *ud, void *p, size_t o, size_t n)
 {
     count_alloc *c = (count_alloc *)ud;
     void *q;
@@ -60,7 +67,7 @@ static void *ca_realloc(void *ud, void *p, size_t o, size_t n)
     if (q) { c->live_bytes += (long)n - (long)o; if (c->live_bytes > c->max_live) c->max_live = c->live_bytes; }
     return q;
 }
-static void ca_free(void *ud, void *p, size_t n)
+T_MAYBE_UNUSED static void ca_free(void *ud, void *p, size_t n)
 {
     count_alloc *c = (count_alloc *)ud;
     if (p == NULL) return;
@@ -68,14 +75,14 @@ static void ca_free(void *ud, void *p, size_t n)
     c->live_blocks--;
     free(p);
 }
-static void ca_init(count_alloc *c, long fail_at)
+T_MAYBE_UNUSED static void ca_init(count_alloc *c, long fail_at)
 {
     memset(c, 0, sizeof(*c));
     c->a.alloc = ca_alloc; c->a.realloc = ca_realloc; c->a.free = ca_free; c->a.ud = c;
     c->fail_at = fail_at;
 }
 
-static int t_report(const char *name)
+T_MAYBE_UNUSED static int t_report(const char *name)
 {
     if (t_failures) { fprintf(stderr, "%s: %d check(s) FAILED\n", name, t_failures); return 1; }
     printf("%s: OK\n", name);
