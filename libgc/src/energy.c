@@ -266,6 +266,10 @@ static gcut_index pair_get(gcut_energy *e, gcut_index i, gcut_index j)
         for (t = vi->head; t >= 0; t = e->pairs[t].next)
             if (e->pairs[t].j == j) return t;
     }
+    /* room first: a rehash re-inserts the pairs that exist, so the new one must
+       not exist yet (it would be indexed twice); a dropped hash makes vi light
+       (deg HEAVY_AT, chains only) */
+    if (vi->deg == HEAVY) (void)hash_room(e, 1);
     t = e->npairs++;
     p = &e->pairs[t];
     p->i = i; p->j = j; p->edge = -1;
@@ -274,7 +278,7 @@ static gcut_index pair_get(gcut_energy *e, gcut_index i, gcut_index j)
     p->b = p->babs = p->bplus = p->fwd = p->rev = 0.0;
     p->hard = 0;
     if (vi->deg == HEAVY) {
-        if (hash_room(e, 1) == 0) hash_put(e, t);
+        hash_put(e, t);
     } else if (++vi->deg >= HEAVY_AT) {
         /* index this variable's chain in the hash */
         if (hash_room(e, vi->deg) == 0) {
