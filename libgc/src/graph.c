@@ -36,13 +36,12 @@ gcut_status gcut__graph_realloc(gcut_graph *g, void **p, size_t old_n, size_t ne
 {
     void *q;
     if (new_n <= old_n && *p != NULL) return GCUT_OK;
-    if (g->mem.limit != 0 && new_n > old_n &&
-        (new_n - old_n > g->mem.limit || g->mem.live > g->mem.limit - (new_n - old_n)))
+    q = gcut__realloc(&g->mem, *p, old_n, new_n);
+    if (q == NULL && g->mem.refused) /* the counting allocator checks the limit */
         return gcut__fail(g->errmsg, GCUT_ELIMIT,
                           "%s: memory limit of %lu bytes would be exceeded (%lu in use, %lu more needed)",
                           what, (unsigned long)g->mem.limit, (unsigned long)g->mem.live,
                           (unsigned long)(new_n - old_n));
-    q = gcut__realloc(&g->mem, *p, old_n, new_n);
     if (q == NULL)
         return gcut__fail(g->errmsg, GCUT_ENOMEM, "%s: out of memory (allocating %lu bytes)",
                           what, (unsigned long)new_n);

@@ -147,10 +147,6 @@ struct gcut_graph {
  * -DGCUT_ARCS_CSR builds (no-op if already); in the default build the linked
  * form (converting back from the runtime CSR form, else nothing).
  * GCUT_ENOMEM/GCUT_ELIMIT with the graph unchanged on failure. */
-/* A node with terminal capacity tr_cap, arc-list head `first` and no search-tree
- * state (not in a tree, not queued, not changed).  graph.c, libgc/opt. */
-void gcut__node_init(gcut__node *p, double tr_cap, gcut_index first);
-
 gcut_status gcut__graph_finalize(gcut_graph *g);
 /* Node-contiguous arcs for the BK solver: the runtime CSR form in the default
  * build (trees and flows kept), gcut__graph_finalize in -DGCUT_ARCS_CSR builds.
@@ -185,10 +181,15 @@ gcut_status gcut__opt_maxflow(gcut_graph *g, int flags, double *flow);
  * writes a description into g->errmsg and returns -1. */
 int gcut__graph_check(gcut_graph *g);
 
-/* Allocation helpers distinguishing the memory limit (GCUT_ELIMIT) from a
- * failed allocation (GCUT_ENOMEM).  *p is untouched on failure. */
+/* A node with terminal capacity tr_cap, arc-list head `first` and no search-tree
+ * state (not in a tree, not queued, not changed).  graph.c, libgc/opt. */
+void gcut__node_init(gcut__node *p, double tr_cap, gcut_index first);
+
 /* The result of a public maxflow call, noted in g (cut_stale); returns st. */
 gcut_status gcut__graph_solved_as(gcut_graph *g, gcut_status st);
+
+/* Allocation helpers distinguishing the memory limit (GCUT_ELIMIT) from a
+ * failed allocation (GCUT_ENOMEM).  *p is untouched on failure. */
 gcut_status gcut__graph_realloc(gcut_graph *g, void **p, size_t old_n, size_t new_n,
                                 const char *what);
 

@@ -62,8 +62,8 @@ void gcut__mem_init(gcut__mem *m, const gcut_allocator *a)
 void *gcut__alloc(gcut__mem *m, size_t n)
 {
     void *p;
+    m->refused = n != 0 && m->limit != 0 && (n > m->limit || m->live > m->limit - n);
     if (n == 0) return NULL;
-    m->refused = m->limit != 0 && (n > m->limit || m->live > m->limit - n);
     if (m->refused) return NULL;
     p = m->a.alloc(m->a.ud, n);
     if (p != NULL) m->live += n;
@@ -75,10 +75,9 @@ void *gcut__realloc(gcut__mem *m, void *p, size_t old_n, size_t new_n)
     void *q;
     if (p == NULL) return gcut__alloc(m, new_n);
     if (new_n == 0) { gcut__free(m, p, old_n); return NULL; }
-    if (new_n > old_n)
-        m->refused = m->limit != 0 &&
-                     (new_n - old_n > m->limit || m->live > m->limit - (new_n - old_n));
-    if (new_n > old_n && m->refused) return NULL;
+    m->refused = m->limit != 0 && new_n > old_n &&
+                 (new_n - old_n > m->limit || m->live > m->limit - (new_n - old_n));
+    if (m->refused) return NULL;
     if (m->a.realloc != NULL) {
         q = m->a.realloc(m->a.ud, p, old_n, new_n);
         if (q == NULL) return NULL;
