@@ -894,7 +894,11 @@ static gcut_status build(gcut_energy *e, int reuse)
             e->bi[nb] = p->i; e->bj[nb] = p->j; e->bc[nb] = fwd; e->br[nb] = rev;
             nb++;
         }
-        if (nb > 0 && (rc = gcut_graph_add_edges(e->g, (size_t)nb, e->bi, e->bj, e->bc, e->br)) != GCUT_OK)
+        /* no triples (no edges to add after these): straight into the CSR form */
+        if (nb > 0 && (rc = e->ntrip == 0
+                           ? gcut__graph_set_edges(e->g, (size_t)nb, e->bi, e->bj, e->bc, e->br)
+                           : gcut_graph_add_edges(e->g, (size_t)nb, e->bi, e->bj, e->bc, e->br))
+                          != GCUT_OK)
             return gfail(e, rc, "add edges");
     } else for (t = 0; t < e->npairs; t++) {
         pair_t *p = &e->pairs[t];

@@ -60,4 +60,11 @@ gcut_status gcut__fail(char *buf, gcut_status code, const char *fmt, ...);
 /* Monotonic-ish seconds for timings (clock()-based in the core). */
 double gcut__seconds(void);
 
+/* gcut_graph_add_edges for a graph with nodes but no edges yet (the models and
+ * move builders, which know the whole graph before the solve): the arcs go
+ * straight into the node-contiguous runtime CSR form (graph.c).  Adding edges
+ * later turns the graph back into the linked form (correct, but a copy). */
+gcut_status gcut__graph_set_edges(gcut_graph *g, size_t n, const gcut_index *i,
+                                  const gcut_index *j, const double *cap, const double *rev);
+
 #endif /* GCUT_INTERNAL_H */

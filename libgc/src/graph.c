@@ -695,6 +695,78 @@ gcut_status gcut_graph_add_edges(gcut_graph *g, size_t n, const gcut_index *i,
     return GCUT_OK;
 }
 
+/* gcut_graph_add_edges for a graph that has nodes but no edges yet (a model
+ * that knows its whole graph before the solve): the edges go straight into
+ * the runtime CSR form (node-contiguous arcs, see graph_internal.h) that
+ * gcut__graph_to_csr would make of add_edges' linked lists, without building
+ * those lists first, and into arrays kept from the graph's earlier use (no
+ * allocation once they are big enough).  Same checks, errors and edge ids as
+ * gcut_graph_add_edges; a graph with edges (or the GCUT_ARCS_CSR build) takes
+ * that path. */
+gcut_status gcut__graph_set_edges(gcut_graph *g, size_t n, const gcut_index *i,
+                                  const gcut_index *j, const double *cap, const double *rev)
+{
+#ifndef GCUT_ARCS_CSR
+    gcut_status st;
+    gcut_index m, e, t, k, p, q, nn;
+    gcut__node *nodes;
+    gcut__arc *arcs;
+    int all_int;
+    size_t x, real = 0;
+    if (g == NULL) return GCUT_EINVAL;
+    if (g->n_edges != 0 || g->solved || g->rt_csr) return gcut_graph_add_edges(g, n, i, j, cap, rev);
+    if (n == 0) return GCUT_OK;
+    if (i == NULL || j == NULL || cap == NULL || rev == NULL)
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "add_edges: NULL array (n = %lu)",
+                          (unsigned long)n);
+    all_int = g->all_int;
+    for (x = 0; x < n; x++) {
+        st = check_edge_args(g, "add_edges", x, i[x], j[x], cap[x], rev[x], &all_int);
+        if (st != GCUT_OK) return st;
+        if (i[x] != j[x]) real++;
+    }
+    if (real == 0) return GCUT_OK;
+    st = reserve_edges(g, real, "add_edges");
+    if (st == GCUT_OK)
+        st = grow_array(g, (void **)&g->edge_pos, &g->edge_pos_cap, (gcut_index)real,
+                        GCUT_INDEX_MAX, sizeof(gcut_index), "add_edges");
+    if (st != GCUT_OK) return st;
+    g->all_int = all_int;
+    nodes = g->nodes;
+    arcs = g->arcs;
+    nn = g->n_nodes;
+    m = 2 * (gcut_index)real;
+    /* out-degrees, their running sums = the END of each node's range, then the
+     * ranges filled backwards over the edges backwards (make_csr's order) */
+    for (k = 0; k <= nn; k++) nodes[k].first = 0;
+    for (x = 0; x < n; x++)
+        if (i[x] != j[x]) { nodes[i[x]].first++; nodes[j[x]].first++; }
+    t = 0;
+    for (k = 0; k < nn; k++) { t += nodes[k].first; nodes[k].first = t; }
+    nodes[nn].first = m;
+    e = (gcut_index)real;
+    for (x = n; x-- > 0;) {
+        gcut_index a = i[x], b = j[x];
+        double c = cap[x], r = rev[x];
+        if (a == b) continue;
+        e--;
+        p = --nodes[a].first;
+        q = --nodes[b].first;
+        arcs[p].head = b; arcs[p].aux = q; arcs[p].r_cap = c;
+        arcs[q].head = a; arcs[q].aux = p; arcs[q].r_cap = r;
+        g->edge_pos[e] = p;
+        g->ecap[e] = (c == GCUT_INF) ? r : c;
+        if (b - a > g->max_span) g->max_span = b - a;
+        if (a - b > g->max_span) g->max_span = a - b;
+    }
+    g->n_edges = (gcut_index)real;
+    g->rt_csr = 1;
+    return GCUT_OK;
+#else
+    return gcut_graph_add_edges(g, n, i, j, cap, rev);
+#endif
+}
+
 /* ---- grid edges ---------------------------------------------------------------------
  * The grid is padded to 3-D (leading axes of size 1).  For offset o, the
  * positions p with p + o inside form a box [lo, hi) per axis; q - p is the

@@ -36,6 +36,11 @@
 #ifndef GCUT_ALT_MIN_ARCS /* tests lower it (mk/alt.mk) */
 #define GCUT_ALT_MIN_ARCS 1000000.0
 #endif
+/* Graphs already in a node-contiguous form (g->rt_csr, g->csr) are solved in
+ * place, without the copy: the size threshold is lower for them. */
+#ifndef GCUT_ALT_MIN_ARCS_INPLACE
+#define GCUT_ALT_MIN_ARCS_INPLACE (GCUT_ALT_MIN_ARCS / 16)
+#endif
 #define GCUT__ALT_SAMPLE 4096
 
 gcut_status gcut__maxflow_alt(gcut_graph *g, int flags, double *flow)
@@ -47,7 +52,8 @@ int gcut__maxflow_choose(const gcut_graph *g, int flags)
 {
     double m = 2.0 * (double)g->n_edges, n = (double)g->n_nodes;
     gcut_index a, step, k = 0, inf = 0, ma = 2 * g->n_edges;
-    if (m < GCUT_ALT_MIN_ARCS || n < 1) return GCUT_ALGO_BK;
+    if (m < ((g->rt_csr || g->csr) ? GCUT_ALT_MIN_ARCS_INPLACE : GCUT_ALT_MIN_ARCS) || n < 1)
+        return GCUT_ALGO_BK;
     if ((flags & GCUT_REUSE_TREES) && g->solved) return GCUT_ALGO_BK;
     if (m >= 18.0 * n) return GCUT_ALGO_EIBFS;
     step = ma / GCUT__ALT_SAMPLE;

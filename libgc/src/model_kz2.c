@@ -328,7 +328,7 @@ gcut_status gcut__kz2_graph_move(gcut_scene *s, int alpha, const int *disp, int 
             return gcut__fail(s->msg, rc, "kz2: move %d: %s", alpha, gcut_graph_errmsg(s->g));
         if ((rc = gcut_graph_add_tweights_bulk(s->g, (size_t)nv, s->tidx, ts, tk)) != GCUT_OK)
             return gcut__fail(s->msg, rc, "kz2: move %d: %s", alpha, gcut_graph_errmsg(s->g));
-        if ((ne > 0 && (rc = gcut_graph_add_edges(s->g, ne, s->ei, s->ej, s->ec, s->er)) != GCUT_OK) ||
+        if ((ne > 0 && (rc = gcut__graph_set_edges(s->g, ne, s->ei, s->ej, s->ec, s->er)) != GCUT_OK) ||
             (rc = gcut_graph_maxflow(s->g, 0, NULL)) != GCUT_OK)
             return gcut__fail(s->msg, rc, "kz2: move %d: %s", alpha, gcut_graph_errmsg(s->g));
     }

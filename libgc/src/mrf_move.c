@@ -225,7 +225,7 @@ static gcut_status solve(gcut_mrf *m, ws *w, gcut_index na, double *e_new)
     if ((st = gcut_graph_add_nodes(g, na, NULL)) != GCUT_OK ||
         (st = gcut_graph_add_tweights_bulk(g, (size_t)na, w->iota, w->t1, w->t0)) != GCUT_OK ||
         (w->ne > 0 &&
-         (st = gcut_graph_add_edges(g, w->ne, w->ei, w->ej, w->ec, w->ec)) != GCUT_OK))
+         (st = gcut__graph_set_edges(g, w->ne, w->ei, w->ej, w->ec, w->ec)) != GCUT_OK))
         return gcut__fail(m->err, st, "gcut_mrf_optimize: building the move graph failed: %s",
                           gcut_graph_errmsg(g));
     t = gcut__seconds();

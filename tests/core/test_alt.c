@@ -16,6 +16,8 @@
  *     the handle still usable and freeable) and the memory limit (GCUT_ELIMIT).
  *   - every kind of case also solved in place on the CSR arc form
  *     (gcut__graph_to_csr, then gcut__maxflow_alt directly);
+ *   - graphs built by gcut__graph_set_edges (the models' direct CSR build):
+ *     flow, cut, edge ids, re-solves, a refused capacity, allocation failure;
  *   - GCUT_ALGO_AUTO: the rule of maxflow_alt.c on layered, grid and dense
  *     graphs (built with -DGCUT_ALT_MIN_ARCS=50000, so that small graphs count
  *     as large), results equal to BK's.
@@ -461,6 +463,134 @@ static void hub_cases(int ncases, unsigned long seed0)
     }
 }
 
+/* gcut__graph_set_edges (the models' direct build into the runtime CSR form):
+ * the model's edges handed over in one call, with self-loops mixed in (which
+ * add nothing and take no edge id); the flow and cut as the oracle's, each
+ * edge's residuals those of its own capacities (so edge ids match
+ * gcut_graph_add_edges'), then re-solves after capacity changes and new edges
+ * (the linked form again), an invalid capacity (the graph left without edges,
+ * usable), and allocation failure at every k of the call. */
+static gcut_status set_edges_of(gcut_graph *g, const model *md, rng *r, int bad_at)
+{
+    size_t n = 0;
+    gcut_index *ei = malloc(sizeof(gcut_index) * (size_t)(2 * md->m + 1));
+    gcut_index *ej = malloc(sizeof(gcut_index) * (size_t)(2 * md->m + 1));
+    double *ec = malloc(sizeof(double) * (size_t)(2 * md->m + 1));
+    double *er = malloc(sizeof(double) * (size_t)(2 * md->m + 1));
+    gcut_status st;
+    int e;
+    for (e = 0; e < md->m; e++) {
+        if (rng_int(r, 4) == 0) { /* a self-loop first */
+            ei[n] = ej[n] = md->e[e].i; ec[n] = 1; er[n] = 2; n++;
+        }
+        ei[n] = md->e[e].i; ej[n] = md->e[e].j; ec[n] = md->e[e].cap; er[n] = md->e[e].rev;
+        if (e == bad_at) ec[n] = -1;
+        n++;
+    }
+    st = gcut__graph_set_edges(g, n, ei, ej, ec, er);
+    free(ei); free(ej); free(ec); free(er);
+    return st;
+}
+
+static void set_edges_cases(int ncases, unsigned long seed0)
+{
+    int c, k;
+    for (c = 0; c < ncases; c++) {
+        unsigned long seed = seed0 * 7919UL + (unsigned long)c;
+        rng r;
+        model md;
+        gcut_graph *g;
+        double flow;
+        int n, m, real, round;
+        rng_seed(&r, seed);
+        n = 2 + rng_int(&r, c % 10 == 0 ? 60 : 16);
+        m = 1 + rng_int(&r, 4 * n);
+        real = (c % 5 == 2);
+        random_model(&md, &r, n, m, real);
+        CHECK(gcut_graph_create(&g, 0, 0, NULL) == GCUT_OK && gcut_graph_add_nodes(g, md.n, NULL) == GCUT_OK,
+              "create");
+        for (k = 0; k < md.n; k++) gcut_graph_add_tweights(g, k, md.cs[k], md.ct[k]);
+        if (md.m > 0 && c % 3 == 0) { /* a negative capacity: refused, nothing added */
+            int bad = rng_int(&r, md.m);
+            CHECK(set_edges_of(g, &md, &r, bad) == GCUT_EINVAL, "seed %lu: negative capacity accepted", seed);
+            CHECK(gcut_graph_edge_count(g) == 0 && strstr(gcut_graph_errmsg(g), "negative") != NULL,
+                  "seed %lu: after EINVAL: %ld edges, '%s'", seed, (long)gcut_graph_edge_count(g),
+                  gcut_graph_errmsg(g));
+        }
+        CHECK(set_edges_of(g, &md, &r, -1) == GCUT_OK, "seed %lu: %s", seed, gcut_graph_errmsg(g));
+        CHECK(gcut_graph_edge_count(g) == md.m, "seed %lu: %ld edges, want %d", seed,
+              (long)gcut_graph_edge_count(g), md.m);
+        gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, random_algo(&r));
+        CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK, "seed %lu: %s", seed, gcut_graph_errmsg(g));
+        verify(&md, g, flow, "set_edges", seed, real, 1);
+        for (k = 0; k < md.m; k++) {
+            double f, rf, rr;
+            gcut_graph_edge_flow(g, k, &f, &rf, &rr);
+            CHECK(close_enough(rf, md.e[k].cap - f, real) && close_enough(rr, md.e[k].rev + f, real),
+                  "seed %lu: edge %d: residuals %g %g, flow %g, capacities %g %g", seed, k, rf, rr, f,
+                  md.e[k].cap, md.e[k].rev);
+        }
+        for (round = 0; round < 3; round++) {
+            int q, reuse = rng_int(&r, 2);
+            for (q = 0; q < 3; q++) {
+                int kind = rng_int(&r, 4), i = rng_int(&r, md.n), j = rng_int(&r, md.n);
+                if (!change_caps(&md, g, &r, kind, i, real) && i != j) {
+                    double a = rcap(&r, real), b = rcap(&r, real);
+                    CHECK(gcut_graph_add_edge(g, i, j, a, b, NULL) == GCUT_OK, "%s", gcut_graph_errmsg(g));
+                    add_medge(&md, i, j, a, b);
+                }
+            }
+            gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, random_algo(&r));
+            CHECK(gcut_graph_maxflow(g, reuse ? GCUT_REUSE_TREES : 0, &flow) == GCUT_OK, "seed %lu: %s",
+                  seed, gcut_graph_errmsg(g));
+            verify(&md, g, flow, "set_edges, re-solve", seed, real, 0);
+        }
+        /* reset and build again in the same arrays */
+        gcut_graph_reset(g);
+        CHECK(gcut_graph_add_nodes(g, md.n, NULL) == GCUT_OK, "add_nodes after reset");
+        for (k = 0; k < md.n; k++) gcut_graph_add_tweights(g, k, md.cs[k], md.ct[k]);
+        CHECK(set_edges_of(g, &md, &r, -1) == GCUT_OK, "seed %lu: again: %s", seed, gcut_graph_errmsg(g));
+        CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK, "seed %lu: %s", seed, gcut_graph_errmsg(g));
+        verify(&md, g, flow, "set_edges after reset", seed, real, 1);
+        gcut_graph_free(g);
+        model_free(&md);
+    }
+}
+
+static void set_edges_oom(void)
+{
+    model md;
+    rng r, r2;
+    long k, total = 0;
+    double ref = -1, f;
+    count_alloc ca;
+    gcut_graph *g;
+    gcut_status st;
+    rng_seed(&r, 31);
+    random_model(&md, &r, 40, 150, 0);
+    for (k = -1;; k++) {
+        ca_init(&ca, k);
+        CHECK(gcut_graph_create(&g, 0, 0, &ca.a) == GCUT_OK || k >= 0, "create");
+        if (g == NULL) continue;
+        if (gcut_graph_add_nodes(g, md.n, NULL) != GCUT_OK) { gcut_graph_free(g); continue; }
+        rng_seed(&r2, 5);
+        st = set_edges_of(g, &md, &r2, -1);
+        if (st == GCUT_OK) st = gcut_graph_maxflow(g, 0, &f);
+        if (k < 0) { ref = f; total = ca.count; CHECK(st == GCUT_OK, "oom reference"); }
+        else if (st != GCUT_OK) {
+            CHECK(st == GCUT_ENOMEM, "k=%ld: status %d", k, (int)st);
+            ca.fail_at = -1; /* the handle is still usable */
+            st = gcut_graph_edge_count(g) == md.m ? GCUT_OK : set_edges_of(g, &md, &r2, -1);
+            if (st == GCUT_OK) st = gcut_graph_maxflow(g, 0, &f);
+            CHECK(st == GCUT_OK && f == ref, "k=%ld: after ENOMEM: %s", k, gcut_graph_errmsg(g));
+        } else CHECK(f == ref, "k=%ld: flow %g, want %g", k, f, ref);
+        gcut_graph_free(g);
+        CHECK(ca.live_bytes == 0, "k=%ld: leaked %ld bytes", k, ca.live_bytes);
+        if (k >= total) break;
+    }
+    model_free(&md);
+}
+
 /* Allocation failure at every k of build + EIBFS solve + re-solve. */
 static int oom_script(count_alloc *ca, double *fl, long *n_enomem)
 {
@@ -550,6 +680,8 @@ int main(int argc, char **argv)
     grid_cases(seed);
     layered_cases(seed);
     hub_cases(n / 20 + 5, seed);
+    set_edges_cases(n / 6 + 10, seed);
+    set_edges_oom();
     if (n >= 2000) auto_cases(); /* larger graphs: not in the reduced runs */
     oom_loop();
     limit_case();
