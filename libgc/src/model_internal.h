@@ -52,7 +52,6 @@ struct gcut_scene {
      * energy-API path used for checking, GCUT_SCENE_MOVE_API) */
     gcut_graph *g;
     double *tsrc, *tsnk;       /* per node: E(1), E(0) of the unary parts */
-    gcut_index *tidx;          /* 0, 1, 2, ... (t-link node ids) */
     gcut_index *ei, *ej;       /* edge buffer */
     double *ec, *er;
     size_t ebuf_cap, tbuf_cap;

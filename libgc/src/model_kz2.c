@@ -168,22 +168,17 @@ static gcut_status bufs(gcut_scene *s, size_t nodes, size_t edges)
         if (rc != GCUT_OK) { s->g = NULL; return gcut__fail(s->msg, rc, "kz2: cannot create the graph"); }
     }
     if (s->tbuf_cap < nodes) {
-        size_t i;
         gcut__free(&s->mem, s->tsrc, sizeof(double) * s->tbuf_cap);
         gcut__free(&s->mem, s->tsnk, sizeof(double) * s->tbuf_cap);
-        gcut__free(&s->mem, s->tidx, sizeof(gcut_index) * s->tbuf_cap);
         s->tsrc = (double *)gcut__alloc(&s->mem, sizeof(double) * nodes);
         s->tsnk = (double *)gcut__alloc(&s->mem, sizeof(double) * nodes);
-        s->tidx = (gcut_index *)gcut__alloc(&s->mem, sizeof(gcut_index) * nodes);
         s->tbuf_cap = nodes;
-        if (s->tsrc == NULL || s->tsnk == NULL || s->tidx == NULL) {
+        if (s->tsrc == NULL || s->tsnk == NULL) {
             gcut__free(&s->mem, s->tsrc, sizeof(double) * nodes);
             gcut__free(&s->mem, s->tsnk, sizeof(double) * nodes);
-            gcut__free(&s->mem, s->tidx, sizeof(gcut_index) * nodes);
-            s->tsrc = s->tsnk = NULL; s->tidx = NULL; s->tbuf_cap = 0;
+            s->tsrc = s->tsnk = NULL; s->tbuf_cap = 0;
             return gcut__fail(s->msg, GCUT_ENOMEM, "kz2: out of memory");
         }
-        for (i = 0; i < nodes; i++) s->tidx[i] = (gcut_index)i;
     }
     if (s->ebuf_cap < edges) {
         gcut__free(&s->mem, s->ei, sizeof(gcut_index) * s->ebuf_cap);
@@ -326,7 +321,7 @@ gcut_status gcut__kz2_graph_move(gcut_scene *s, int alpha, const int *disp, int 
         }
         if ((rc = gcut_graph_add_nodes(s->g, nv, NULL)) != GCUT_OK)
             return gcut__fail(s->msg, rc, "kz2: move %d: %s", alpha, gcut_graph_errmsg(s->g));
-        if ((rc = gcut_graph_add_tweights_bulk(s->g, (size_t)nv, s->tidx, ts, tk)) != GCUT_OK)
+        if ((rc = gcut_graph_add_tweights_range(s->g, 0, (size_t)nv, ts, tk)) != GCUT_OK)
             return gcut__fail(s->msg, rc, "kz2: move %d: %s", alpha, gcut_graph_errmsg(s->g));
         if ((ne > 0 && (rc = gcut__graph_set_edges(s->g, ne, s->ei, s->ej, s->ec, s->er)) != GCUT_OK) ||
             (rc = gcut_graph_maxflow(s->g, 0, NULL)) != GCUT_OK)
@@ -401,6 +396,7 @@ gcut_status gcut_scene_kz2(gcut_scene *s, int *disp, unsigned char *occluded, do
             }
             s->st_maxflow += gcut__seconds() - tm;
             s->st_moves++;
+            if (memcmp(nw, cur, sizeof(int) * (size_t)s->N) == 0) continue; /* nothing moved */
             Enew = gcut__kz2_energy(s, nw);
             if (Enew < E - 1e-9 * (E < 0 ? -E : E)) {
                 memcpy(cur, nw, sizeof(int) * (size_t)s->N);

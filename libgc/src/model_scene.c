@@ -112,7 +112,6 @@ void gcut_scene_free(gcut_scene *s)
     gcut_graph_free(s->g);
     gcut__free(&s->mem, s->tsrc, sizeof(double) * s->tbuf_cap);
     gcut__free(&s->mem, s->tsnk, sizeof(double) * s->tbuf_cap);
-    gcut__free(&s->mem, s->tidx, sizeof(gcut_index) * s->tbuf_cap);
     gcut__free(&s->mem, s->ei, sizeof(gcut_index) * s->ebuf_cap);
     gcut__free(&s->mem, s->ej, sizeof(gcut_index) * s->ebuf_cap);
     gcut__free(&s->mem, s->ec, sizeof(double) * s->ebuf_cap);
