@@ -114,7 +114,7 @@ typedef struct ib {
 /* ---- frontier lists ------------------------------------------------------- */
 
 /* Append i to the S frontier list (no-op if it is in an S list: a node still
- * in the list being scanned is moved when popped, see pass_s()). */
+ * in the list being scanned is moved when popped, see pass_one()). */
 static void push_s(ib *s, gcut_index i)
 {
     ib_node *nodes = s->nodes;
@@ -329,90 +329,55 @@ static gcut_status augment(ib *s, gcut_index u, gcut_index a, gcut_index v)
 
 /* ---- growth passes ------------------------------------------------------------ */
 
-/* One S pass: scan every node of the frontier (level ds + 1). */
-static gcut_status pass_s(ib *s)
+/* One growth pass of forest t (0: S, labels > 0; 1: T, labels < 0, sg their
+ * sign): every node of its frontier (level D = ds + 1 or dt + 1) scans its
+ * arcs; a free neighbour joins at level D + 1, one of the other forest gives
+ * an augmenting path.  The residual that counts is the arc's own for S (flow
+ * v -> w) and its sister's for T (flow w -> v); T skips its own neighbours
+ * before reading it (the sister lies in w's range: one cache line fewer). */
+static gcut_status pass_one(ib *s, const int t)
 {
     ib_node *nodes = s->nodes;
     ib_arc *arcs = s->arcs;
-    gcut_index v, a, end, w, D, D1, h;
+    ib_list *cur = t ? &s->t_cur : &s->s_cur, *next = t ? &s->t_next : &s->s_next;
+    const gcut_index sg = t ? -1 : 1;
+    gcut_index v, a, end, w, ra, D, D1, h;
     gcut_status st;
 
-    s->s_cur = s->s_next;
-    s->s_next.a = s->spare;
-    s->s_next.count = 0;
-    D = ++s->ds;
+    *cur = *next;
+    next->a = s->spare;
+    next->count = 0;
+    D = t ? ++s->dt : ++s->ds;
     D1 = D + 1;
-    for (h = 0; h < s->s_cur.count; h++) {
-        v = s->s_cur.a[h];
-        nodes[v].is_sink = 0; /* out of the S lists */
-        if (nodes[v].dist != D) {
-            if (nodes[v].dist == D1) push_s(s, v);
+    for (h = 0; h < cur->count; h++) {
+        v = cur->a[h];
+        if (t) nodes[v].changed = 0; /* out of the T lists */
+        else nodes[v].is_sink = 0;   /* out of the S lists */
+        if (nodes[v].dist != sg * D) {
+            if (nodes[v].dist == sg * D1) { if (t) push_t(s, v); else push_s(s, v); }
             continue;
         }
         end = nodes[v + 1].first;
         for (a = nodes[v].first; a < end; a++) {
-            if (arcs[a].r_cap == 0) continue;
             w = arcs[a].head;
+            if (t && nodes[w].dist < 0) continue;
+            ra = t ? arcs[a].aux : a;
+            if (arcs[ra].r_cap == 0) continue;
             if (nodes[w].dist == 0) {
-                nodes[w].dist = D1;
+                nodes[w].dist = sg * D1;
                 nodes[w].parent = arcs[a].aux;
                 nodes[w].next = arcs[a].aux;
-                push_s(s, w);
-            } else if (nodes[w].dist < 0) {
-                st = augment(s, v, a, w);
+                if (t) push_t(s, w); else push_s(s, w);
+            } else if (sg * nodes[w].dist < 0) {
+                st = t ? augment(s, w, ra, v) : augment(s, v, a, w);
                 if (st != GCUT_OK) return st;
                 adopt(s);
-                if (nodes[v].dist != D) break;
+                if (nodes[v].dist != sg * D) break;
                 a--; /* the same arc again: it may still have residual capacity */
             }
         }
     }
-    s->spare = s->s_cur.a;
-    return GCUT_OK;
-}
-
-static gcut_status pass_t(ib *s)
-{
-    ib_node *nodes = s->nodes;
-    ib_arc *arcs = s->arcs;
-    gcut_index v, a, end, w, sa, D, D1, h;
-    gcut_status st;
-
-    s->t_cur = s->t_next;
-    s->t_next.a = s->spare;
-    s->t_next.count = 0;
-    D = ++s->dt;
-    D1 = D + 1;
-    for (h = 0; h < s->t_cur.count; h++) {
-        v = s->t_cur.a[h];
-        nodes[v].changed = 0; /* out of the T lists */
-        if (nodes[v].dist != -D) {
-            if (nodes[v].dist == -D1) push_t(s, v);
-            continue;
-        }
-        end = nodes[v + 1].first;
-        for (a = nodes[v].first; a < end; a++) {
-            w = arcs[a].head;
-            /* a T neighbour is skipped before the residual is read (the
-               sister arc lies in w's range: one cache line fewer) */
-            if (nodes[w].dist < 0) continue;
-            sa = arcs[a].aux;
-            if (arcs[sa].r_cap == 0) continue;
-            if (nodes[w].dist == 0) {
-                nodes[w].dist = -D1;
-                nodes[w].parent = sa;
-                nodes[w].next = sa;
-                push_t(s, w);
-            } else if (nodes[w].dist > 0) {
-                st = augment(s, w, sa, v);
-                if (st != GCUT_OK) return st;
-                adopt(s);
-                if (nodes[v].dist != -D) break;
-                a--;
-            }
-        }
-    }
-    s->spare = s->t_cur.a;
+    s->spare = cur->a;
     return GCUT_OK;
 }
 
@@ -587,8 +552,8 @@ gcut_status gcut__maxflow_eibfs(gcut_graph *g, int flags, double *flow_out)
     for (;;) {
         if (s.t_next.count == 0) break; /* T closed: maximum flow */
         if (s.s_next.count == 0) s_closed = 1;
-        if (!s_closed && s.ds <= s.dt) st = pass_s(&s);
-        else st = pass_t(&s);
+        if (!s_closed && s.ds <= s.dt) st = pass_one(&s, 0);
+        else st = pass_one(&s, 1);
         if (st != GCUT_OK) break;
     }
 #ifdef GCUT_ALT_STRICT
