@@ -191,6 +191,11 @@ GCUT_API gcut_status gcut_graph_get_segments(const gcut_graph *g, unsigned char 
 GCUT_API gcut_status gcut_graph_edge_flow(const gcut_graph *g, gcut_index edge,
                                           double *flow, double *residual_fwd,
                                           double *residual_rev);
+/* Flows of edges first .. first+n-1 at once (as gcut_graph_edge_flow) into
+ * flow[0..n-1]; GCUT_ERANGE (nothing written) unless that range is inside
+ * [0, edge_count). */
+GCUT_API gcut_status gcut_graph_get_edge_flows(const gcut_graph *g, gcut_index first, size_t n,
+                                               double *flow);
 /* The last flow value. */
 GCUT_API double gcut_graph_flow(const gcut_graph *g);
 

@@ -1363,6 +1363,20 @@ gcut_status gcut_graph_edge_flow(const gcut_graph *g, gcut_index edge, double *f
     return GCUT_OK;
 }
 
+gcut_status gcut_graph_get_edge_flows(const gcut_graph *g, gcut_index first, size_t n, double *flow)
+{
+    size_t k;
+    if (g == NULL) return GCUT_EINVAL;
+    if (flow == NULL && n != 0)
+        return gcut__fail(((gcut_graph *)g)->errmsg, GCUT_EINVAL, "get_edge_flows: NULL output");
+    if (first < 0 || first > g->n_edges || n > (size_t)(g->n_edges - first))
+        return gcut__fail(((gcut_graph *)g)->errmsg, GCUT_ERANGE,
+                          "get_edge_flows: edges %ld + %lu not in [0,%ld]", (long)first,
+                          (unsigned long)n, (long)g->n_edges);
+    for (k = 0; k < n; k++) edge_state(g, first + (gcut_index)k, NULL, NULL, &flow[k]);
+    return GCUT_OK;
+}
+
 double gcut_graph_flow(const gcut_graph *g) { return g == NULL ? 0 : g->flow; }
 
 /* ---- memory --------------------------------------------------------------------------------- */

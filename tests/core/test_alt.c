@@ -523,12 +523,21 @@ static void set_edges_cases(int ncases, unsigned long seed0)
         gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, random_algo(&r));
         CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK, "seed %lu: %s", seed, gcut_graph_errmsg(g));
         verify(&md, g, flow, "set_edges", seed, real, 1);
-        for (k = 0; k < md.m; k++) {
-            double f, rf, rr;
-            gcut_graph_edge_flow(g, k, &f, &rf, &rr);
-            CHECK(close_enough(rf, md.e[k].cap - f, real) && close_enough(rr, md.e[k].rev + f, real),
-                  "seed %lu: edge %d: residuals %g %g, flow %g, capacities %g %g", seed, k, rf, rr, f,
-                  md.e[k].cap, md.e[k].rev);
+        {
+            /* the bulk read of a random range equals the per-edge one */
+            double bulk[64];
+            int lo = md.m ? rng_int(&r, md.m) : 0, cnt = md.m - lo < 64 ? md.m - lo : 64;
+            CHECK(gcut_graph_get_edge_flows(g, lo, (size_t)cnt, bulk) == GCUT_OK, "seed %lu: %s", seed,
+                  gcut_graph_errmsg(g));
+            for (k = 0; k < md.m; k++) {
+                double f, rf, rr;
+                gcut_graph_edge_flow(g, k, &f, &rf, &rr);
+                CHECK(close_enough(rf, md.e[k].cap - f, real) && close_enough(rr, md.e[k].rev + f, real),
+                      "seed %lu: edge %d: residuals %g %g, flow %g, capacities %g %g", seed, k, rf, rr, f,
+                      md.e[k].cap, md.e[k].rev);
+                CHECK(k < lo || k >= lo + cnt || bulk[k - lo] == f, "seed %lu: edge %d: bulk flow %g, edge_flow %g",
+                      seed, k, k >= lo && k < lo + cnt ? bulk[k - lo] : 0.0, f);
+            }
         }
         for (round = 0; round < 3; round++) {
             int q, reuse = rng_int(&r, 2);

@@ -150,6 +150,16 @@ static void infinite(void)
         CHECK(gcut_graph_edge_flow(g, 0, &f, NULL, NULL) == GCUT_OK && f == 7, "inf edge flow %g", f);
         CHECK(gcut_graph_edge_flow(g, 1, &f, NULL, NULL) == GCUT_OK && f == 7, "edge flow %g", f);
     }
+    {
+        double fl[3] = {-1, -1, -1};
+        EXPECT(gcut_graph_get_edge_flows(g, 0, 2, fl), GCUT_OK, NULL);
+        CHECK(fl[0] == 7 && fl[1] == 7 && fl[2] == -1, "bulk flows %g %g %g", fl[0], fl[1], fl[2]);
+        EXPECT(gcut_graph_get_edge_flows(g, 1, 2, fl), GCUT_ERANGE, "get_edge_flows: edges 1 + 2 not in [0,2]");
+        EXPECT(gcut_graph_get_edge_flows(g, -1, 1, fl), GCUT_ERANGE, "get_edge_flows: edges -1 + 1 not in [0,2]");
+        EXPECT(gcut_graph_get_edge_flows(g, 0, 1, NULL), GCUT_EINVAL, "get_edge_flows: NULL output");
+        EXPECT(gcut_graph_get_edge_flows(g, 2, 0, NULL), GCUT_OK, NULL);
+        CHECK(fl[2] == -1, "range error wrote %g", fl[2]);
+    }
     /* make it infinite: re-solve must report it */
     EXPECT(gcut_graph_set_edge_capacity(g, 1, GCUT_INF, 0), GCUT_OK, NULL);
     EXPECT(gcut_graph_maxflow(g, GCUT_REUSE_TREES, &flow), GCUT_EINFINITE, "maxflow: an infinite-capacity path joins source and sink");

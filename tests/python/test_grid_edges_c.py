@@ -66,8 +66,11 @@ def test_grid_c_equals_general_path(seed):
     assert a.get_edge_count() == b.get_edge_count()
     assert a.maxflow() == b.maxflow()
     assert np.array_equal(a.get_grid_segments(ids), b.get_grid_segments(ids))
+    fa = a.get_edge_flows()
+    assert fa.shape == (a.get_edge_count(),)
     for e in range(a.get_edge_count()):
         assert a.edge_flow(e) == b.edge_flow(e)
+        assert fa[e] == a.edge_flow(e)[0]
 
 
 def test_grid_c_int_graph_and_fallbacks():

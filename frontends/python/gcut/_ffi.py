@@ -112,6 +112,7 @@ _DECLS = {
     "gcut_graph_segment": (I, [P, c_index]),
     "gcut_graph_get_segments": (st, [P, P, sz]),
     "gcut_graph_edge_flow": (st, [P, c_index, dp, dp, dp]),
+    "gcut_graph_get_edge_flows": (st, [P, c_index, sz, P]),
     "gcut_graph_flow": (d, [P]),
     "gcut_graph_memory_used": (sz, [P]),
     "gcut_graph_estimate_bytes": (st, [d, d, dp]),

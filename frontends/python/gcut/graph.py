@@ -347,6 +347,14 @@ class Graph(Handle):
         self._check(st, "edge_flow(%d)" % edge)
         return f.value, a.value, b.value
 
+    def get_edge_flows(self):
+        """float64 array: the flow i->j of every edge (as edge_flow), in one call."""
+        n = self.get_edge_count()
+        out = np.empty(n, dtype=np.float64)
+        st = fn("gcut_graph_get_edge_flows")(self._handle(), 0, n, ptr(out))
+        self._check(st, "get_edge_flows")
+        return out
+
     # ---- terminal edges -----------------------------------------------------------
     def _check_ids(self, ids, what):
         if ids.size:
