@@ -268,10 +268,14 @@ static gcut_status opt_solve(gcut_graph *g, int flags, double *flow, gcut_solve_
 {
     gcut_status st;
     double t0 = gcut__opt_now(), os = 0;
-    int order = g->order, par;
+    int order = g->order, par, algo = gcut__opt_algorithm(g, flags);
     /* ordering and threads are built on BK (its trees): a graph whose algorithm
-       resolves to another one (EIBFS) is solved serially by it */
-    if (!gcut__opt_wants(g, flags) || gcut__opt_algorithm(g, flags) != GCUT_ALGO_BK) {
+       resolves to another one (EIBFS) is solved serially by it -- unless AUTO took
+       EIBFS for the density alone: then an ordering (of ids without locality) or
+       the threads asked for go first, and only a plain solve stays with EIBFS */
+    int yield = algo != GCUT_ALGO_BK && g->algorithm == GCUT_ALGO_AUTO &&
+                gcut__maxflow_choose_why(g, flags) == GCUT__ALT_DENSE;
+    if (!gcut__opt_wants(g, flags) || (algo != GCUT_ALGO_BK && !yield)) {
         st = gcut__graph_maxflow_serial(g, flags, flow);
         info->solve_seconds = gcut__opt_now() - t0;
         return st;

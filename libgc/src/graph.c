@@ -1279,10 +1279,15 @@ gcut_status gcut__graph_maxflow_serial(gcut_graph *g, int flags, double *flow)
     if (st != GCUT_OK) return st;
     st = gcut__graph_solver_buffers(g);
     if (st != GCUT_OK) return st;
-    if (algorithm == GCUT_ALGO_EIBFS)
+    if (algorithm == GCUT_ALGO_EIBFS) {
         st = gcut__maxflow_alt(g, flags, flow);
-    else
+        /* AUTO's choice must not make a solve fail that BK can do: EIBFS needs
+           memory of its own, and a failed solve leaves the graph as it was */
+        if ((st == GCUT_ENOMEM || st == GCUT_ELIMIT) && g->algorithm == GCUT_ALGO_AUTO)
+            st = gcut__maxflow_bk(g, flags, flow);
+    } else {
         st = gcut__maxflow_bk(g, flags, flow);
+    }
     if (st == GCUT_OK) g->errmsg[0] = '\0';
     return st;
 }

@@ -167,6 +167,14 @@ gcut_status gcut__maxflow_bk(gcut_graph *g, int flags, double *flow);
  * GCUT_ALGO_BK or GCUT_ALGO_EIBFS for GCUT_ALGO_AUTO from the graph's shape. */
 gcut_status gcut__maxflow_alt(gcut_graph *g, int flags, double *flow);
 int gcut__maxflow_choose(const gcut_graph *g, int flags);
+/* Why: GCUT__ALT_NO (BK), GCUT__ALT_STRONG (many-layer or >= 18 arcs per node: EIBFS
+ * whatever else is asked) or GCUT__ALT_DENSE (only the 5..18 arcs per node rule: EIBFS
+ * for a plain serial solve, but libgc/opt's node ordering and threads, built on BK,
+ * go first where they apply). */
+#define GCUT__ALT_NO     0
+#define GCUT__ALT_DENSE  1
+#define GCUT__ALT_STRONG 2
+int gcut__maxflow_choose_why(const gcut_graph *g, int flags);
 
 /* The core's own solve (graph.c), without the optional module's ordering and
  * threads; libgc/opt calls this one to avoid recursion. */

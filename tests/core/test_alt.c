@@ -353,8 +353,9 @@ static void layered_cases(unsigned long seed0)
 
 /* GCUT_ALGO_AUTO on graphs large enough for the rule of maxflow_alt.c: a
  * layered graph (t-links on two layers only) and one with GCUT_INF column
- * arcs and t-links everywhere pick EIBFS, a 2-D grid with data terms picks BK,
- * a dense graph (>= 18 arcs per node) EIBFS, a tree-reusing re-solve BK; each
+ * arcs and t-links everywhere pick EIBFS, a 2-D N4 grid with data terms picks BK,
+ * the same grid made N8 and a dense graph (>= 5 arcs per node) EIBFS, a
+ * tree-reusing re-solve BK; each
  * AUTO solve equals a BK solve (flow, segments). */
 static void build_layered(model *md, rng *r, int W, int H, int L, int inf_col, int all_t)
 {
@@ -396,6 +397,48 @@ static void auto_one(const model *md, int want, const char *what)
     free(sb);
 }
 
+/* The same in the node-contiguous form (as the DIMACS reader leaves a graph);
+ * then, when EIBFS is chosen, once more under a memory limit that leaves room
+ * for BK's buffers but not for EIBFS's: AUTO falls back to BK, same result. */
+static void auto_inplace(const model *md, int want, const char *what)
+{
+    gcut_graph *g = build(md, GCUT_ALGO_AUTO), *b = build(md, GCUT_ALGO_BK);
+    double f = 0, fb = 0;
+    unsigned char *sa = malloc((size_t)md->n), *sb = malloc((size_t)md->n);
+    int lim;
+    CHECK(gcut_graph_maxflow(b, 0, &fb) == GCUT_OK, "%s: BK solve", what);
+    gcut_graph_get_segments(b, sb, (size_t)md->n);
+    for (lim = 0; lim < 2; lim++) {
+        CHECK(gcut__graph_to_csr(g) == GCUT_OK && g->rt_csr, "%s: to_csr", what);
+        CHECK(gcut__maxflow_choose(g, 0) == want, "%s: AUTO chose %d, want %d", what,
+              gcut__maxflow_choose(g, 0), want);
+        if (lim) {
+            if (want != GCUT_ALGO_EIBFS) break;
+            CHECK(gcut__graph_solver_buffers(g) == GCUT_OK, "%s: buffers", what);
+            gcut_graph_set_option(g, GCUT_OPT_MEMORY_LIMIT, (double)gcut_graph_memory_used(g) + 64.0);
+        }
+        CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK, "%s%s: %s", what, lim ? ", memory limit" : "",
+              gcut_graph_errmsg(g));
+        CHECK(f == fb, "%s: AUTO flow %.17g, BK %.17g", what, f, fb);
+        gcut_graph_get_segments(g, sa, (size_t)md->n);
+        CHECK(memcmp(sa, sb, (size_t)md->n) == 0, "%s: AUTO segmentation differs from BK's", what);
+        gcut_graph_free(g);
+        g = build(md, GCUT_ALGO_AUTO);
+    }
+    if (want == GCUT_ALGO_EIBFS) {
+        /* the limit alone, without AUTO: EIBFS forced reports it */
+        gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, GCUT_ALGO_EIBFS);
+        CHECK(gcut__graph_to_csr(g) == GCUT_OK && gcut__graph_solver_buffers(g) == GCUT_OK, "%s", what);
+        gcut_graph_set_option(g, GCUT_OPT_MEMORY_LIMIT, (double)gcut_graph_memory_used(g) + 64.0);
+        CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_ELIMIT, "%s: forced EIBFS over the limit: %s", what,
+              gcut_graph_errmsg(g));
+    }
+    gcut_graph_free(g);
+    gcut_graph_free(b);
+    free(sa);
+    free(sb);
+}
+
 static void auto_cases(void)
 {
     model md;
@@ -418,10 +461,16 @@ static void auto_cases(void)
         for (x = 0; x < W; x++) {
             if (x + 1 < W) add_medge(&md, y * W + x, y * W + x + 1, 5, 5);
             if (y + 1 < H) add_medge(&md, y * W + x, (y + 1) * W + x, 5, 5);
+        }
+    auto_one(&md, GCUT_ALGO_BK, "2-D N4 grid");
+    auto_inplace(&md, GCUT_ALGO_BK, "2-D N4 grid, in place");
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
             if (x + 1 < W && y + 1 < H) add_medge(&md, y * W + x, (y + 1) * W + x + 1, 3, 3);
             if (x > 0 && y + 1 < H) add_medge(&md, y * W + x, (y + 1) * W + x - 1, 3, 3);
         }
-    auto_one(&md, GCUT_ALGO_BK, "2-D N8 grid");
+    auto_one(&md, GCUT_ALGO_BK, "2-D N8 grid, linked");
+    auto_inplace(&md, GCUT_ALGO_EIBFS, "2-D N8 grid, in place");
     model_free(&md);
     /* dense: each node joined to 10 others (20 arcs per node) */
     model_init(&md, 10000);

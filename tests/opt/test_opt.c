@@ -653,11 +653,18 @@ static void test_memory(void)
                       gcut_graph_errmsg(g));
                 st = gcut_graph_maxflow_parallel(g, 2, &f2);
                 CHECK(st == GCUT_ELIMIT, "parallel solve over the limit: status %d", st);
-                /* the option goes through plain gcut_graph_maxflow: its copy hits the limit */
+                /* the option goes through plain gcut_graph_maxflow: its copy hits the limit
+                   (BK set: AUTO may pick EIBFS on this solved graph -- few residual t-links
+                   left -- which skips the ordering and, short of memory, falls back to BK) */
+                gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, GCUT_ALGO_BK);
                 gcut_graph_set_option(g, GCUT_OPT_ORDER, GCUT_ORDER_BFS);
                 st = gcut_graph_maxflow(g, 0, &f2);
                 CHECK(st == GCUT_ELIMIT, "maxflow with order=bfs over the limit: status %d", st);
                 gcut_graph_set_option(g, GCUT_OPT_ORDER, GCUT_ORDER_NONE);
+                gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, GCUT_ALGO_AUTO);
+                /* AUTO over the same limit: whatever it picks, the solve succeeds */
+                st = gcut_graph_maxflow(g, 0, &f2);
+                CHECK(st == GCUT_OK && f2 == f, "AUTO over the limit: status %d, flow %g vs %g", st, f2, f);
                 used_after = gcut_graph_memory_used(g);
                 CHECK(used_after == used, "memory after failed solve %lu != %lu",
                       (unsigned long)used_after, (unsigned long)used);
