@@ -92,6 +92,7 @@ static void init_fields(gcut_graph *g)
     g->flow = 0;
     g->solved = 0;
     g->ever_solved = 0;
+    g->auto_few_t = -1;
     g->cut_stale = 0;
     g->inf_flow = 0;
     g->n_changed = 0;

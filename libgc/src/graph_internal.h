@@ -122,6 +122,9 @@ struct gcut_graph {
     int solved;          /* trees are valid (last maxflow completed); then all
                             next == GCUT__NONE except the changed nodes in Q2   */
     int ever_solved;     /* a maxflow has completed once: negative t-deltas allowed */
+    int auto_few_t;      /* AUTO's many-layer test (few nodes with a t-link) as read before
+                            the first solve, -1 not read: after a solve most residual
+                            t-links are 0 and would read as layered (maxflow_alt.c) */
     int cut_stale;       /* the last maxflow failed with GCUT_EINFINITE: the search trees
                             are half-built, no cut until a maxflow succeeds */
     int inf_flow;        /* a node got infinite source and sink capacity         */

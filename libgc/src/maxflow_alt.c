@@ -74,6 +74,7 @@ int gcut__maxflow_choose_why(const gcut_graph *g, int flags)
 {
     double m = 2.0 * (double)g->n_edges, n = (double)g->n_nodes;
     gcut_index a, step, k = 0, inf = 0, ma = 2 * g->n_edges;
+    int few_t;
     if (m < ((g->rt_csr || g->csr) ? GCUT_ALT_MIN_ARCS_INPLACE : GCUT_ALT_MIN_ARCS) || n < 1)
         return GCUT__ALT_NO;
     if ((flags & GCUT_REUSE_TREES) && g->solved) return GCUT__ALT_NO;
@@ -85,13 +86,20 @@ int gcut__maxflow_choose_why(const gcut_graph *g, int flags)
         if (g->arcs[a].r_cap == GCUT_INF) inf++;
     }
     if (k > 0 && 16 * inf >= k) return GCUT__ALT_STRONG;
-    step = g->n_nodes / GCUT__ALT_SAMPLE;
-    step |= 1;
-    for (a = 0, k = 0, inf = 0; a < g->n_nodes; a += step) {
-        k++;
-        if (g->nodes[a].tr_cap != 0) inf++; /* here: nodes with a t-link */
+    if (g->ever_solved && g->auto_few_t >= 0) {
+        few_t = g->auto_few_t; /* the look before the first solve (graph_internal.h) */
+    } else {
+        step = g->n_nodes / GCUT__ALT_SAMPLE;
+        step |= 1;
+        for (a = 0, k = 0, inf = 0; a < g->n_nodes; a += step) {
+            k++;
+            if (g->nodes[a].tr_cap != 0) inf++; /* here: nodes with a t-link */
+        }
+        few_t = k > 0 && 4 * inf <= k;
+        /* a memo, not state: kept for the re-solves of this graph */
+        if (!g->ever_solved) ((gcut_graph *)g)->auto_few_t = few_t;
     }
-    if (k > 0 && 4 * inf <= k) return GCUT__ALT_STRONG;
+    if (few_t) return GCUT__ALT_STRONG;
     /* in place only: a linked graph would pay a copy of its arcs (time and about
        18 bytes per arc) that BK does not need */
     if ((g->rt_csr || g->csr) && m >= GCUT_ALT_DENSE * n) return GCUT__ALT_DENSE;

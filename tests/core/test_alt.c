@@ -391,6 +391,11 @@ static void auto_one(const model *md, int want, const char *what)
     gcut_graph_get_segments(b, sb, (size_t)md->n);
     CHECK(memcmp(sa, sb, (size_t)md->n) == 0, "%s: AUTO segmentation differs from BK's", what);
     CHECK(gcut__maxflow_choose(b, GCUT_REUSE_TREES) == GCUT_ALGO_BK, "%s: reuse after BK must stay BK", what);
+    /* a re-solve without tree reuse makes the same choice (the residual t-links
+       of a solved graph are mostly 0, which must not read as many-layer) */
+    CHECK(gcut__maxflow_choose(g, 0) == want, "%s: after the solve AUTO chose %d, want %d", what,
+          gcut__maxflow_choose(g, 0), want);
+    CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK && f == fb, "%s: re-solve flow %.17g, BK %.17g", what, f, fb);
     gcut_graph_free(g);
     gcut_graph_free(b);
     free(sa);
