@@ -654,8 +654,7 @@ static void test_memory(void)
                 st = gcut_graph_maxflow_parallel(g, 2, &f2);
                 CHECK(st == GCUT_ELIMIT, "parallel solve over the limit: status %d", st);
                 /* the option goes through plain gcut_graph_maxflow: its copy hits the limit
-                   (BK set: AUTO may pick EIBFS on this solved graph -- few residual t-links
-                   left -- which skips the ordering and, short of memory, falls back to BK) */
+                   (BK set, so that the check is about the ordering whatever AUTO picks) */
                 gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, GCUT_ALGO_BK);
                 gcut_graph_set_option(g, GCUT_OPT_ORDER, GCUT_ORDER_BFS);
                 st = gcut_graph_maxflow(g, 0, &f2);
