@@ -237,14 +237,6 @@ static void set_extra(const gcut_graph *g, gcut_solve_info *info)
 #define OPT_MIN_PARALLEL 4096
 #define OPT_MIN_AUTO 65536
 
-/* The algorithm a serial solve would run (GCUT_OPT_ALGORITHM, AUTO resolved). */
-int gcut__opt_algorithm(const gcut_graph *g, int flags)
-{
-    int algo = g->algorithm;
-    if (algo == GCUT_ALGO_AUTO) algo = gcut__maxflow_choose(g, flags);
-    return algo;
-}
-
 /* Called by gcut_graph_maxflow (graph.c) for every solve: a cheap test of the options
    only; the AUTO decision itself (sampled arc spans) is made by gcut__opt_maxflow. */
 int gcut__opt_wants(const gcut_graph *g, int flags)
@@ -262,20 +254,24 @@ int gcut__opt_wants(const gcut_graph *g, int flags)
  *     two-thread solve;
  *   order AUTO: BFS-ordered serial solve if the ids show no locality, else serial;
  *   order BFS/AMD/METIS: ordered serial solve (with threads >= 2 too: not combined);
- * graphs whose algorithm resolves to another one than BK (EIBFS), re-solves with
- * GCUT_REUSE_TREES and small graphs take the serial path.  Never calls gcut_graph_maxflow (no recursion). */
+ * graphs set to EIBFS or given to it by AUTO for their shape (not for their density
+ * alone: gcut__maxflow_choose_why), re-solves with GCUT_REUSE_TREES and small
+ * graphs take the serial path (and the unordered single-thread case runs AUTO's
+ * choice there).  Never calls gcut_graph_maxflow (no recursion). */
 static gcut_status opt_solve(gcut_graph *g, int flags, double *flow, gcut_solve_info *info)
 {
     gcut_status st;
     double t0 = gcut__opt_now(), os = 0;
-    int order = g->order, par, algo = gcut__opt_algorithm(g, flags);
+    int order = g->order, par, serial;
     /* ordering and threads are built on BK (its trees): a graph whose algorithm
-       resolves to another one (EIBFS) is solved serially by it -- unless AUTO took
-       EIBFS for the density alone: then an ordering (of ids without locality) or
-       the threads asked for go first, and only a plain solve stays with EIBFS */
-    int yield = algo != GCUT_ALGO_BK && g->algorithm == GCUT_ALGO_AUTO &&
-                gcut__maxflow_choose_why(g, flags) == GCUT__ALT_DENSE;
-    if (!gcut__opt_wants(g, flags) || (algo != GCUT_ALGO_BK && !yield)) {
+       is another one (EIBFS, set or chosen by AUTO) is solved serially by it --
+       unless AUTO took EIBFS for the density alone: then an ordering (of ids
+       without locality) or the threads asked for go first, and only a plain
+       solve stays with EIBFS */
+    if (!gcut__opt_wants(g, flags)) serial = 1;
+    else if (g->algorithm == GCUT_ALGO_AUTO) serial = gcut__maxflow_choose_why(g, flags) == GCUT__ALT_STRONG;
+    else serial = g->algorithm != GCUT_ALGO_BK;
+    if (serial) {
         st = gcut__graph_maxflow_serial(g, flags, flow);
         info->solve_seconds = gcut__opt_now() - t0;
         return st;

@@ -65,9 +65,6 @@ gcut_status gcut__opt_walkable(gcut_graph *g);
 /* Wall-clock seconds (CLOCK_MONOTONIC). */
 double gcut__opt_now(void);
 
-/* GCUT_OPT_ALGORITHM with AUTO resolved (gcut__maxflow_choose). */
-int gcut__opt_algorithm(const gcut_graph *g, int flags);
-
 /* Two-thread solve (parallel.c): *used = threads that solved (1 when it fell back to
    the serial solve), *extra = temporary bytes it allocated. */
 gcut_status gcut__parallel(gcut_graph *g, int threads, double *flow, int *used, double *extra);
