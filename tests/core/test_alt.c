@@ -377,48 +377,33 @@ static void build_layered(model *md, rng *r, int W, int H, int L, int inf_col, i
 #undef LID
 }
 
-static void auto_one(const model *md, int want, const char *what)
+static gcut_graph *auto_graph(const model *md, int algo, int inplace, const char *what)
 {
-    gcut_graph *g = build(md, GCUT_ALGO_AUTO), *b = build(md, GCUT_ALGO_BK);
-    double f = 0, fb = 0;
-    unsigned char *sa = malloc((size_t)md->n), *sb = malloc((size_t)md->n);
-    CHECK(gcut__maxflow_choose(g, 0) == want, "%s: AUTO chose %d, want %d", what, gcut__maxflow_choose(g, 0),
-          want);
-    CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK && gcut_graph_maxflow(b, 0, &fb) == GCUT_OK, "%s: solve",
-          what);
-    CHECK(f == fb, "%s: AUTO flow %.17g, BK %.17g", what, f, fb);
-    gcut_graph_get_segments(g, sa, (size_t)md->n);
-    gcut_graph_get_segments(b, sb, (size_t)md->n);
-    CHECK(memcmp(sa, sb, (size_t)md->n) == 0, "%s: AUTO segmentation differs from BK's", what);
-    CHECK(gcut__maxflow_choose(b, GCUT_REUSE_TREES) == GCUT_ALGO_BK, "%s: reuse after BK must stay BK", what);
-    /* a re-solve without tree reuse makes the same choice (the residual t-links
-       of a solved graph are mostly 0, which must not read as many-layer) */
-    CHECK(gcut__maxflow_choose(g, 0) == want, "%s: after the solve AUTO chose %d, want %d", what,
-          gcut__maxflow_choose(g, 0), want);
-    CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK && f == fb, "%s: re-solve flow %.17g, BK %.17g", what, f, fb);
-    gcut_graph_free(g);
-    gcut_graph_free(b);
-    free(sa);
-    free(sb);
+    gcut_graph *g = build(md, algo);
+    if (inplace) CHECK(gcut__graph_to_csr(g) == GCUT_OK && g->rt_csr, "%s: to_csr", what);
+    return g;
 }
 
-/* The same in the node-contiguous form (as the DIMACS reader leaves a graph);
- * then, when EIBFS is chosen, once more under a memory limit that leaves room
- * for BK's buffers but not for EIBFS's: AUTO falls back to BK, same result. */
-static void auto_inplace(const model *md, int want, const char *what)
+/* AUTO on md, in the linked form or (inplace) the node-contiguous one the DIMACS
+ * reader leaves: the choice; a solve equal to BK's (flow, segments); with EIBFS
+ * chosen in place, once more under a memory limit that leaves room for BK's
+ * buffers but not for EIBFS's (AUTO falls back to BK, same result) while EIBFS
+ * forced reports the limit; BK kept for a tree-reusing re-solve; the same
+ * choice and flow for a re-solve without reuse. */
+static void auto_one(const model *md, int want, const char *what, int inplace)
 {
-    gcut_graph *g = build(md, GCUT_ALGO_AUTO), *b = build(md, GCUT_ALGO_BK);
+    gcut_graph *g = auto_graph(md, GCUT_ALGO_AUTO, inplace, what), *b = build(md, GCUT_ALGO_BK);
     double f = 0, fb = 0;
     unsigned char *sa = malloc((size_t)md->n), *sb = malloc((size_t)md->n);
-    int lim;
+    int lim, limited = inplace && want == GCUT_ALGO_EIBFS;
+    CHECK(gcut__maxflow_choose(g, 0) == want, "%s: AUTO chose %d, want %d", what, gcut__maxflow_choose(g, 0),
+          want);
     CHECK(gcut_graph_maxflow(b, 0, &fb) == GCUT_OK, "%s: BK solve", what);
     gcut_graph_get_segments(b, sb, (size_t)md->n);
-    for (lim = 0; lim < 2; lim++) {
-        CHECK(gcut__graph_to_csr(g) == GCUT_OK && g->rt_csr, "%s: to_csr", what);
-        CHECK(gcut__maxflow_choose(g, 0) == want, "%s: AUTO chose %d, want %d", what,
-              gcut__maxflow_choose(g, 0), want);
+    for (lim = 0; lim <= limited; lim++) {
         if (lim) {
-            if (want != GCUT_ALGO_EIBFS) break;
+            gcut_graph_free(g);
+            g = auto_graph(md, GCUT_ALGO_AUTO, inplace, what);
             CHECK(gcut__graph_solver_buffers(g) == GCUT_OK, "%s: buffers", what);
             gcut_graph_set_option(g, GCUT_OPT_MEMORY_LIMIT, (double)gcut_graph_memory_used(g) + 64.0);
         }
@@ -427,17 +412,21 @@ static void auto_inplace(const model *md, int want, const char *what)
         CHECK(f == fb, "%s: AUTO flow %.17g, BK %.17g", what, f, fb);
         gcut_graph_get_segments(g, sa, (size_t)md->n);
         CHECK(memcmp(sa, sb, (size_t)md->n) == 0, "%s: AUTO segmentation differs from BK's", what);
-        gcut_graph_free(g);
-        g = build(md, GCUT_ALGO_AUTO);
     }
-    if (want == GCUT_ALGO_EIBFS) {
-        /* the limit alone, without AUTO: EIBFS forced reports it */
-        gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, GCUT_ALGO_EIBFS);
-        CHECK(gcut__graph_to_csr(g) == GCUT_OK && gcut__graph_solver_buffers(g) == GCUT_OK, "%s", what);
-        gcut_graph_set_option(g, GCUT_OPT_MEMORY_LIMIT, (double)gcut_graph_memory_used(g) + 64.0);
-        CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_ELIMIT, "%s: forced EIBFS over the limit: %s", what,
-              gcut_graph_errmsg(g));
+    if (limited) {
+        gcut_graph *e = auto_graph(md, GCUT_ALGO_EIBFS, inplace, what);
+        CHECK(gcut__graph_solver_buffers(e) == GCUT_OK, "%s: buffers", what);
+        gcut_graph_set_option(e, GCUT_OPT_MEMORY_LIMIT, (double)gcut_graph_memory_used(e) + 64.0);
+        CHECK(gcut_graph_maxflow(e, 0, &f) == GCUT_ELIMIT, "%s: forced EIBFS over the limit: %s", what,
+              gcut_graph_errmsg(e));
+        gcut_graph_free(e);
     }
+    CHECK(gcut__maxflow_choose(b, GCUT_REUSE_TREES) == GCUT_ALGO_BK, "%s: reuse after BK must stay BK", what);
+    /* the residual t-links of a solved graph are mostly 0, which must not read
+       as many-layer */
+    CHECK(gcut__maxflow_choose(g, 0) == want, "%s: after the solve AUTO chose %d, want %d", what,
+          gcut__maxflow_choose(g, 0), want);
+    CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK && f == fb, "%s: re-solve flow %.17g, BK %.17g", what, f, fb);
     gcut_graph_free(g);
     gcut_graph_free(b);
     free(sa);
@@ -452,10 +441,10 @@ static void auto_cases(void)
     rng_seed(&r, 77);
     build_layered(&md, &r, 30, 25, 40, 0, 0); /* 30k nodes, 87k edges (the test build lowers
                                                   GCUT_ALT_MIN_ARCS to 50000) */
-    auto_one(&md, GCUT_ALGO_EIBFS, "layered");
+    auto_one(&md, GCUT_ALGO_EIBFS, "layered", 0);
     model_free(&md);
     build_layered(&md, &r, 30, 25, 40, 1, 1);
-    auto_one(&md, GCUT_ALGO_EIBFS, "layered, GCUT_INF columns");
+    auto_one(&md, GCUT_ALGO_EIBFS, "layered, GCUT_INF columns", 0);
     model_free(&md);
     model_init(&md, W * H);
     for (k = 0; k < md.n; k++) {
@@ -467,15 +456,15 @@ static void auto_cases(void)
             if (x + 1 < W) add_medge(&md, y * W + x, y * W + x + 1, 5, 5);
             if (y + 1 < H) add_medge(&md, y * W + x, (y + 1) * W + x, 5, 5);
         }
-    auto_one(&md, GCUT_ALGO_BK, "2-D N4 grid");
-    auto_inplace(&md, GCUT_ALGO_BK, "2-D N4 grid, in place");
+    auto_one(&md, GCUT_ALGO_BK, "2-D N4 grid", 0);
+    auto_one(&md, GCUT_ALGO_BK, "2-D N4 grid, in place", 1);
     for (y = 0; y < H; y++)
         for (x = 0; x < W; x++) {
             if (x + 1 < W && y + 1 < H) add_medge(&md, y * W + x, (y + 1) * W + x + 1, 3, 3);
             if (x > 0 && y + 1 < H) add_medge(&md, y * W + x, (y + 1) * W + x - 1, 3, 3);
         }
-    auto_one(&md, GCUT_ALGO_BK, "2-D N8 grid, linked");
-    auto_inplace(&md, GCUT_ALGO_EIBFS, "2-D N8 grid, in place");
+    auto_one(&md, GCUT_ALGO_BK, "2-D N8 grid, linked", 0);
+    auto_one(&md, GCUT_ALGO_EIBFS, "2-D N8 grid, in place", 1);
     model_free(&md);
     /* dense: each node joined to 10 others (20 arcs per node) */
     model_init(&md, 10000);
@@ -485,7 +474,7 @@ static void auto_cases(void)
         if (v > 0) md.cs[k] = v; else md.ct[k] = -v + 1;
         for (j = 1; j <= 10; j++) add_medge(&md, k, (k + j * 37) % md.n, 1 + rng_int(&r, 5), 1 + rng_int(&r, 5));
     }
-    auto_one(&md, GCUT_ALGO_EIBFS, "dense");
+    auto_one(&md, GCUT_ALGO_EIBFS, "dense", 0);
     model_free(&md);
 }
 
