@@ -131,27 +131,35 @@ static void init_fresh(bk *s)
 {
     gcut_graph *g = s->g;
     gcut__node *nodes = s->nodes;
-    gcut_index i, n = g->n_nodes;
-    g->q1_first = g->q1_last = g->q2_first = g->q2_last = NONE;
+    gcut_index i, n = g->n_nodes, last = n;
+    gcut_index sentinel_next = nodes[n].next;
     s->time = 0;
+    /* Every node with a t-link residual becomes a root of its tree and joins Q2
+     * in id order.  Written without data-dependent branches (the sign of tr_cap
+     * is random on vision graphs, a mispredicted branch per node): the queue
+     * append always stores into the current tail, which starts as the sentinel
+     * node n and is put back afterwards. */
     for (i = 0; i < n; i++) {
         gcut__node *p = &nodes[i];
-        p->next = NONE;
+        const double tr = p->tr_cap;
+        const int on = tr != 0;
         p->changed = 0;
         p->ts = 0;
         p->dist = 1;
-        if (p->tr_cap > 0) {
-            p->is_sink = 0;
-            p->parent = TERMINAL;
-            set_active(g, nodes, i);
-        } else if (p->tr_cap < 0) {
-            p->is_sink = 1;
-            p->parent = TERMINAL;
-            set_active(g, nodes, i);
-        } else {
-            p->parent = NONE;
-        }
+        p->is_sink = (unsigned char)(tr < 0);
+        p->parent = on ? TERMINAL : NONE;
+        p->next = on ? i : NONE;
+        nodes[last].next = on ? i : nodes[last].next;
+        last = on ? i : last;
     }
+    g->q1_first = g->q1_last = NONE;
+    if (last != n) {
+        g->q2_first = nodes[n].next;
+        g->q2_last = last;
+    } else {
+        g->q2_first = g->q2_last = NONE;
+    }
+    nodes[n].next = sentinel_next;
     g->n_changed = 0;
 }
 
