@@ -9,7 +9,7 @@
 #   make build/tests/alt_bench       timing driver: build/tests/alt_bench FILE.max REPS bk eibfs auto
 
 TEST_ALT_N ?= 6000
-ALT_SRC := libgc/src/graph.c libgc/src/maxflow_bk.c libgc/src/dimacs.c libgc/src/status.c libgc/src/mem_hint.c \
+ALT_SRC := libgc/src/graph.c libgc/src/maxflow_bk.c libgc/src/dimacs.c libgc/src/status.c libgc/src/mem_hint.c libgc/src/maxflow_preflow.c \
            libgc/src/maxflow_alt.c libgc/src/maxflow_eibfs.c
 ALT_HDR := $(CORE_HDR)
 ALT_TEST_CFLAGS := -std=c99 -Wall -Wextra -O2 -g -DGCUT_ALT_STRICT -DGCUT_ALT_MIN_ARCS=50000 \

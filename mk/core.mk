@@ -17,6 +17,15 @@ $(BUILD)/tests/test_maxflow: tests/core/test_maxflow.c tests/oracle/ek.c tests/o
 	@mkdir -p $(@D)
 	$(CC) $(CORE_TEST_CFLAGS) -o $@ tests/core/test_maxflow.c tests/oracle/ek.c $(LIB_A) $(OPT_LIBS) -lm
 
+# The chain pre-flow before BK (maxflow_preflow.c) against the oracle and BK without it.
+$(BUILD)/tests/test_preflow: tests/core/test_preflow.c tests/oracle/ek.c tests/oracle/ek.h \
+                             tests/core/testutil.h tests/core/testmodel.h $(LIB_A) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_CFLAGS) -o $@ tests/core/test_preflow.c tests/oracle/ek.c $(LIB_A) $(OPT_LIBS) -lm
+$(BUILD)/tests/test_preflow_san: tests/core/test_preflow.c tests/oracle/ek.c $(CORE_SRC) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_SAN) -o $@ tests/core/test_preflow.c tests/oracle/ek.c $(CORE_SRC) -lm
+
 $(BUILD)/tests/test_maxflow_san: tests/core/test_maxflow.c tests/oracle/ek.c $(CORE_SRC) $(CORE_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(CORE_TEST_SAN) -o $@ tests/core/test_maxflow.c tests/oracle/ek.c $(CORE_SRC) -lm
@@ -58,7 +67,7 @@ $(BUILD)/tests/fuzz_dimacs_replay_san: tests/fuzz/fuzz_dimacs.c tests/fuzz/regre
 # 64-bit ids (-DGCUT_INDEX64): the core's own sources only, so this does not depend
 # on the rest of the library building with INDEX64.
 # (graph.c dispatches to the second algorithm: its sources are compiled in too)
-CORE_OWN_SRC := libgc/src/graph.c libgc/src/maxflow_bk.c libgc/src/dimacs.c libgc/src/status.c libgc/src/mem_hint.c \
+CORE_OWN_SRC := libgc/src/graph.c libgc/src/maxflow_bk.c libgc/src/dimacs.c libgc/src/status.c libgc/src/mem_hint.c libgc/src/maxflow_preflow.c \
                 $(wildcard libgc/src/maxflow_alt.c libgc/src/maxflow_eibfs.c)
 $(BUILD)/tests/idx64/%: tests/core/%.c tests/oracle/ek.c $(CORE_OWN_SRC) $(CORE_HDR)
 	@mkdir -p $(@D)
@@ -75,19 +84,23 @@ $(BUILD)/tests/test_mem_hint: tests/core/test_mem_hint.c $(LIB_A) $(CORE_HDR)
 	$(CC) $(CORE_TEST_CFLAGS) -o $@ tests/core/test_mem_hint.c $(LIB_A) $(OPT_LIBS) -lm
 
 .PHONY: test-core test-core-sanitize test-core-index64 test-core-csr
-test-core-index64: $(BUILD)/tests/idx64/test_maxflow $(BUILD)/tests/idx64/test_graph_api $(BUILD)/tests/idx64/test_dimacs
+test-core-index64: $(BUILD)/tests/idx64/test_maxflow $(BUILD)/tests/idx64/test_graph_api $(BUILD)/tests/idx64/test_dimacs \
+                   $(BUILD)/tests/idx64/test_preflow
 	$(BUILD)/tests/idx64/test_maxflow 2000 5
+	$(BUILD)/tests/idx64/test_preflow 500 5
 	$(BUILD)/tests/idx64/test_graph_api
 	$(BUILD)/tests/idx64/test_dimacs tests/core/dimacs $(BUILD)/tests/idx64/test_dimacs.cut
 
-test-core-csr: $(BUILD)/tests/csr/test_maxflow $(BUILD)/tests/csr/test_graph_api
+test-core-csr: $(BUILD)/tests/csr/test_maxflow $(BUILD)/tests/csr/test_graph_api $(BUILD)/tests/csr/test_preflow
 	$(BUILD)/tests/csr/test_maxflow 3000 6
+	$(BUILD)/tests/csr/test_preflow 600 6
 	$(BUILD)/tests/csr/test_graph_api
 
 test-core: $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/fuzz_dimacs_replay \
            $(BUILD)/tests/test_graph_api $(BUILD)/tests/test_unchanged $(BUILD)/tests/test_mem_hint \
-           $(LIB_SO)
+           $(BUILD)/tests/test_preflow $(LIB_SO)
 	$(BUILD)/tests/test_maxflow $(TEST_CORE_N) 1
+	$(BUILD)/tests/test_preflow 3000 1
 	$(BUILD)/tests/test_mem_hint
 	$(BUILD)/tests/test_graph_api
 	$(BUILD)/tests/test_unchanged 400 1
@@ -99,7 +112,9 @@ test-core-sanitize: $(BUILD)/tests/test_maxflow_san $(BUILD)/tests/test_maxflow 
                     $(BUILD)/tests/test_dimacs_san $(BUILD)/tests/test_dimacs \
                     $(BUILD)/tests/fuzz_dimacs_replay_san $(BUILD)/tests/test_graph_api_san \
                     $(BUILD)/tests/test_graph_api $(BUILD)/tests/test_unchanged_san \
-                    $(BUILD)/tests/test_unchanged
+                    $(BUILD)/tests/test_unchanged $(BUILD)/tests/test_preflow_san $(BUILD)/tests/test_preflow
+	$(BUILD)/tests/test_preflow_san 600 3
+	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_preflow 100 4
 	$(BUILD)/tests/test_graph_api_san
 	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_graph_api
 	$(BUILD)/tests/test_unchanged_san 200 3
@@ -111,7 +126,8 @@ test-core-sanitize: $(BUILD)/tests/test_maxflow_san $(BUILD)/tests/test_maxflow 
 	valgrind -q --error-exitcode=1 --leak-check=full $(BUILD)/tests/test_dimacs tests/core/dimacs $(BUILD)/tests/test_dimacs_vg.cut
 
 ALL_TARGETS += $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/test_graph_api \
-               $(BUILD)/tests/test_unchanged $(BUILD)/tests/fuzz_dimacs_replay $(BUILD)/tests/test_mem_hint
+               $(BUILD)/tests/test_unchanged $(BUILD)/tests/fuzz_dimacs_replay $(BUILD)/tests/test_mem_hint \
+               $(BUILD)/tests/test_preflow
 TEST_TARGETS += test-core test-core-index64 test-core-csr
 SANITIZE_TARGETS += test-core-sanitize
 

@@ -1,4 +1,4 @@
-// cmd_maxflow.cpp -- `gcut maxflow FILE.max [--cut OUT] [--order O] [--threads N]`.
+// cmd_maxflow.cpp -- `gcut maxflow FILE.max [--cut OUT] [--order O] [--threads N] [--preflow P]`.
 //
 // Reads a DIMACS max-flow problem with the core's reader, solves it, and prints
 //   flow=<value> seconds=<max-flow only> nodes=<N> arcs=<M> read_seconds=<s> ...
@@ -20,10 +20,11 @@ namespace gcli {
 
 const char *const MAXFLOW_USAGE =
     "usage: gcut maxflow FILE.max [--cut OUT] [--order auto|none|bfs|amd|metis]\n"
-    "                             [--threads N] [--algo auto|bk|eibfs]\n"
+    "                             [--threads N] [--algo auto|bk|eibfs] [--preflow auto|none|chains]\n"
     "  Solves a DIMACS max-flow problem.  Last line printed:\n"
     "    flow=<value> seconds=<max-flow time> nodes=<N> arcs=<M> read_seconds=<s> ...\n"
-    "  --cut OUT   write the minimum cut, one line \"n ID 0|1\" per node (0 = source side)\n";
+    "  --cut OUT   write the minimum cut, one line \"n ID 0|1\" per node (0 = source side)\n"
+    "  --preflow   flow along the rows/columns before BK (default auto: expansion-like graphs)\n";
 
 namespace {
 
@@ -39,6 +40,13 @@ int order_code(const std::string &v) {
     if (v == "amd") return GCUT_ORDER_AMD;
     if (v == "metis") return GCUT_ORDER_METIS;
     throw UsageError("--order: unknown ordering '" + v + "' (auto, none, bfs, amd, metis)");
+}
+
+int preflow_code(const std::string &v) {
+    if (v == "auto") return GCUT_PREFLOW_AUTO;
+    if (v == "none") return GCUT_PREFLOW_NONE;
+    if (v == "chains") return GCUT_PREFLOW_CHAINS;
+    throw UsageError("--preflow: unknown value '" + v + "' (auto, none, chains)");
 }
 
 int algo_code(const std::string &v) {
@@ -80,7 +88,7 @@ void set_option(gcut_graph *g, int opt, double v, const char *flag) {
 
 int cmd_maxflow(const Args &a) {
     std::string file, cut;
-    std::string order, algo;
+    std::string order, algo, preflow;
     long threads = 0;
     for (size_t i = 0; i < a.size(); ++i) {
         const std::string &s = a[i];
@@ -92,6 +100,7 @@ int cmd_maxflow(const Args &a) {
         else if (s == "--order") order = value("--order");
         else if (s == "--threads") threads = parse_long("--threads", value("--threads"), 1, 1024);
         else if (s == "--algo") algo = value("--algo");
+        else if (s == "--preflow") preflow = value("--preflow");
         else if (s == "-h" || s == "--help") { std::cout << MAXFLOW_USAGE; return 0; }
         else if (!s.empty() && s[0] == '-' && s != "-") throw UsageError("unknown option '" + s + "'");
         else if (file.empty()) file = s;
@@ -100,6 +109,7 @@ int cmd_maxflow(const Args &a) {
     if (file.empty()) throw UsageError("missing the DIMACS file\n" + std::string(MAXFLOW_USAGE));
     int order_c = order.empty() ? -1 : order_code(order);
     int algo_c = algo.empty() ? -1 : algo_code(algo);
+    int preflow_c = preflow.empty() ? -1 : preflow_code(preflow);
 
     double t0 = now_seconds();
     std::string text = file == "-" ? std::string(std::istreambuf_iterator<char>(std::cin), {})
@@ -123,6 +133,7 @@ int cmd_maxflow(const Args &a) {
     if (algo_c >= 0) set_option(g.get(), GCUT_OPT_ALGORITHM, algo_c, "--algo");
     if (order_c >= 0) set_option(g.get(), GCUT_OPT_ORDER, order_c, "--order");
     if (threads > 0) set_option(g.get(), GCUT_OPT_THREADS, (double)threads, "--threads");
+    if (preflow_c >= 0) set_option(g.get(), GCUT_OPT_PREFLOW, preflow_c, "--preflow");
 
     // gcut_graph_maxflow_opt is gcut_graph_maxflow (which applies GCUT_OPT_ORDER and
     // GCUT_OPT_THREADS) plus a report of what it did; the ordering time (renumbering,

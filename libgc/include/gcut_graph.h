@@ -51,6 +51,10 @@ typedef struct gcut_graph gcut_graph;
                                     is built with libgc/opt (gcut_opt.h)                  */
 #define GCUT_OPT_THREADS      6  /* threads for a fresh solve (default 1; 2 = two-thread
                                     BK, gcut_opt.h); applied by gcut_graph_maxflow        */
+#define GCUT_OPT_PREFLOW      7  /* GCUT_PREFLOW_*: flow pushed along the rows and columns
+                                    of a grid-ordered graph before a fresh serial BK solve
+                                    (default AUTO: alpha-expansion-like graphs, see
+                                    libgc/src/maxflow_preflow.c).  Same result either way */
 
 #define GCUT_ALGO_AUTO 0
 #define GCUT_ALGO_BK   1
@@ -61,6 +65,12 @@ typedef struct gcut_graph gcut_graph;
 #define GCUT_ORDER_BFS  2  /* reverse Cuthill-McKee-like BFS order (core, no package)  */
 #define GCUT_ORDER_AMD  3  /* SuiteSparse AMD (optional module)                          */
 #define GCUT_ORDER_METIS 4 /* SuiteSparse CHOLMOD nested dissection (optional module)    */
+
+#define GCUT_PREFLOW_AUTO   0 /* where measured to pay: node-contiguous integer graphs with
+                                 <= 4.5 arcs per node and weak t-links                    */
+#define GCUT_PREFLOW_NONE   1
+#define GCUT_PREFLOW_CHAINS 2 /* whenever the graph is node-contiguous (DIMACS reader,
+                                 in-place move graphs) with integer capacities            */
 
 /* Create an empty graph.  node_hint/edge_hint are only hints (0 is fine): they
  * reserve memory (GCUT_ENOMEM if that fails).  a == NULL: malloc. */

@@ -126,6 +126,7 @@ gcut_status gcut_graph_create(gcut_graph **out, gcut_index node_hint, gcut_index
     g->algorithm = GCUT_ALGO_AUTO;
     g->order = GCUT_ORDER_AUTO; /* libgc/opt: reorders only where it pays (gcut_opt.h) */
     g->threads = 1;
+    g->preflow = GCUT_PREFLOW_AUTO;
     g->time_limit = 0x7ffffff0;
     /* sentinel node always present */
     st = grow_array(g, (void **)&g->nodes, &g->node_cap,
@@ -216,6 +217,12 @@ gcut_status gcut_graph_set_option(gcut_graph *g, int option, double value)
                               value);
         g->threads = (int)value;
         return GCUT_OK;
+    case GCUT_OPT_PREFLOW:
+        value = floor(value + 0.5);
+        if (value < GCUT_PREFLOW_AUTO || value > GCUT_PREFLOW_CHAINS)
+            return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: unknown preflow %g", value);
+        g->preflow = (int)value;
+        return GCUT_OK;
     default:
         return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: unknown option %d", option);
     }
@@ -232,6 +239,7 @@ gcut_status gcut_graph_get_option(const gcut_graph *g, int option, double *value
     case GCUT_OPT_ALGORITHM: v = g->algorithm; break;
     case GCUT_OPT_ORDER: v = g->order; break;
     case GCUT_OPT_THREADS: v = g->threads; break;
+    case GCUT_OPT_PREFLOW: v = g->preflow; break;
     default:
         return gcut__fail(((gcut_graph *)g)->errmsg, GCUT_EINVAL,
                           "get_option: unknown option %d", option);
@@ -1270,6 +1278,7 @@ gcut_status gcut__graph_maxflow_serial(gcut_graph *g, int flags, double *flow)
                           "maxflow: a node has infinite source and sink capacity");
     algorithm = g->algorithm;
     if (algorithm == GCUT_ALGO_AUTO) algorithm = gcut__maxflow_choose(g, flags);
+    g->pre_flow = 0;
 #ifdef GCUT_ARCS_CSR
     st = gcut__graph_finalize(g);
 #else
@@ -1287,6 +1296,9 @@ gcut_status gcut__graph_maxflow_serial(gcut_graph *g, int flags, double *flow)
         if ((st == GCUT_ENOMEM || st == GCUT_ELIMIT) && g->algorithm == GCUT_ALGO_AUTO)
             st = gcut__maxflow_bk(g, flags, flow);
     } else {
+        /* a fresh BK solve may start from the chain pre-flow (maxflow_preflow.c) */
+        if (g->preflow != GCUT_PREFLOW_NONE && !((flags & GCUT_REUSE_TREES) && g->solved))
+            gcut__preflow_chains(g, g->preflow == GCUT_PREFLOW_CHAINS);
         st = gcut__maxflow_bk(g, flags, flow);
     }
     if (st == GCUT_OK) g->errmsg[0] = '\0';

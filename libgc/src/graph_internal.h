@@ -136,7 +136,7 @@ struct gcut_graph {
 
     /* options */
     double max_nodes, max_arcs;
-    int algorithm, order, threads;
+    int algorithm, order, threads, preflow;
 
     /* set by the DIMACS reader (dimacs.c): node count, source and sink ids; 0 if
        the graph was not read from DIMACS */
@@ -144,6 +144,7 @@ struct gcut_graph {
 
     /* statistics of the last solve */
     long n_aug, n_orphans;
+    double pre_flow;     /* flow the chain pre-flow delivered (maxflow_preflow.c), 0 if none */
 };
 
 /* Make the arcs the layout the GCUT__ARC_* macros describe: CSR form in
@@ -155,6 +156,13 @@ gcut_status gcut__graph_finalize(gcut_graph *g);
  * build (trees and flows kept), gcut__graph_finalize in -DGCUT_ARCS_CSR builds.
  * Failure as gcut__graph_finalize (the graph stays usable, linked). */
 gcut_status gcut__graph_to_csr(gcut_graph *g);
+/* Chain pre-flow before a fresh BK solve (maxflow_preflow.c): pushes flow along
+ * the chains i, i+o, i+2o, ... (o = 1 and the grid width) of a node-contiguous
+ * graph with integer capacities.  force == 0: only where GCUT_PREFLOW_AUTO's rule
+ * holds.  Leaves a feasible flow (g->flow grows by what it delivered); skips
+ * (returns 0, nothing changed) when the graph does not qualify or its temporary
+ * arrays cannot be allocated.  Returns 1 if flow was pushed. */
+int gcut__preflow_chains(gcut_graph *g, int force);
 /* Release unused arc/capacity reserve (best effort; the graph is unchanged). */
 void gcut__graph_shrink(gcut_graph *g);
 /* Ensure the solver buffers (orph) fit n_nodes. */

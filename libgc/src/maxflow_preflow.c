@@ -1,0 +1,279 @@
+/*
+ * maxflow_preflow.c -- chain pre-flow before a fresh BK solve: flow pushed
+ * along the rows and columns of a graph whose node ids are in grid scan order,
+ * so that BK starts from a flow that already carries most of what the long
+ * paths of an alpha-expansion move graph would carry.
+ *
+ * Why: on the move graphs of stereo alpha-expansion (weak data terms, strong
+ * Potts links) BK finds hundreds of thousands of long augmenting paths and
+ * adopts about as many orphans (expansion 1024x768: 364k augmentations, 883k
+ * orphans).  A chain of the grid (a row, or a column) is a path graph, and on a
+ * path the flow from its source-linked nodes to its sink-linked nodes further
+ * down can be computed exactly in two sweeps.  Doing that for the four grid
+ * directions in turn leaves BK 28k augmentations and 184k orphans on that graph.
+ * It is the same pre-flow as the grid expansion path's (mrf_grid.c, chain1),
+ * here for any graph in the node-contiguous (CSR) form whose arcs go to i +- 1
+ * and i +- W for one W (found from a sample of arcs).
+ *
+ * One chain, direction +o (arc i -> i+o, residual rf[i], 0 if absent):
+ *   sweep 1 (from the end): ab[i] = sink(i) + min(rf[i], ab[i+o]), the flow that
+ *     can enter node i and reach a sink further down;
+ *   sweep 2 (from the start): the flow arriving at i goes to i's sink first,
+ *     the rest on down; node i adds as much of its own source capacity as the
+ *     rest of the chain can take (min(rf[i], ab[i+o]) minus what passes through).
+ * Conservation and the capacity bounds hold at every node, so the result is a
+ * feasible flow and BK started from it ends at a maximum flow (its usual
+ * invariant: it may start from any flow; graph_internal.h, the cut identity).
+ * All chains of a direction are done at once by sweeps over the node ids (a
+ * chain of direction +o visits i, i+o, i+2o, ...; it ends where rf is 0), so
+ * every sweep reads arrays in order, and the second sweep of one direction
+ * shares its pass with the first sweep of the next (fused_pass).  The residuals of the four directions and
+ * the terminal capacities are copied into dense arrays first (one pass over the
+ * arcs) and written back at the end (one more): a sweep then reads 24-32 bytes
+ * per node instead of the node record and a cache line of arcs.
+ *
+ * Exactness: only for graphs whose capacities are all integers (g->all_int):
+ * the sweeps' sums and minima are then exact in doubles.  Graphs with an
+ * infinite capacity on a chain arc or a t-link are left alone (BK decides
+ * those).  Temporary memory: 2 indices + 7 doubles per node (64 bytes, 72 with
+ * GCUT_INDEX64) through the graph's counting allocator; when it is not
+ * available the pre-flow is skipped (the solve does not need it).
+ *
+ * When (GCUT_PREFLOW_AUTO): node-contiguous graphs of >= 4096 nodes with at most
+ * 4.5 arcs per node (the shapes AUTO gives to BK) whose data terms are weak:
+ * in a sample of nodes, most have a residual t-link below 1/20 of the residual
+ * capacity of their edges (both directions).  Measured (session 9): the
+ * expansion graphs 384x288 and 1024x768 have medians 0.027 and 0.028, the 2-D
+ * N4 segmentation grids 0.096-0.113 (0.026 with their t-links divided by 4,
+ * where the pre-flow pays: BK 0.069 -> 0.050 s on 1024^2);
+ * on the segmentation grids the pre-flow carries half of the flow but BK's time
+ * stays (its tree growth over every node dominates), so there it only costs.
+ */
+#include <string.h>
+#include "graph_internal.h"
+
+#define PRE_MIN_NODES 4096
+#define PRE_SAMPLE 4096
+#define PRE_WEAK 0.05          /* |t-link| / sum of arc residuals: "weak data" below */
+#define PRE_MAX_ARCS_PER_NODE 4.5
+
+/* the residuals of one direction pair (+o, -o) */
+typedef struct chain_dir {
+    gcut_index o;     /* offset (> 0) */
+    gcut_index *ca;   /* ca[i]: arc i -> i+o, or GCUT__NONE */
+    double *rf;       /* rf[i]: residual of i -> i+o (0 if none) */
+    double *rb;       /* rb[i]: residual of i -> i-o (the sister of ca[i-o]; 0 if none) */
+} chain_dir;
+
+/* The most frequent span j - i > 1 of the sampled arcs if it is at least half of
+ * them (a 2-D grid in scan order: its width), else 0. */
+static gcut_index grid_span(const gcut_graph *g)
+{
+    const gcut__node *nodes = g->nodes;
+    const gcut__arc *arcs = g->arcs;
+    gcut_index n = g->n_nodes, step = n / PRE_SAMPLE, i, a, cand = 0;
+    long votes = 0, total = 0, hits = 0;
+    if (step < 1) step = 1;
+    /* Boyer-Moore majority vote, then a count */
+    for (i = 0; i < n; i += step)
+        for (a = nodes[i].first; a < nodes[i + 1].first; a++) {
+            gcut_index sp = arcs[a].head - i;
+            if (sp <= 1) continue;
+            if (votes == 0) { cand = sp; votes = 1; }
+            else if (sp == cand) votes++;
+            else votes--;
+        }
+    if (cand == 0) return 0;
+    for (i = 0; i < n; i += step)
+        for (a = nodes[i].first; a < nodes[i + 1].first; a++) {
+            gcut_index sp = arcs[a].head - i;
+            if (sp <= 1) continue;
+            total++;
+            if (sp == cand) hits++;
+        }
+    return 2 * hits >= total ? cand : 0;
+}
+
+/* AUTO's test of weak data terms (see the header comment). */
+static int weak_data(const gcut_graph *g)
+{
+    const gcut__node *nodes = g->nodes;
+    const gcut__arc *arcs = g->arcs;
+    gcut_index n = g->n_nodes, step = n / PRE_SAMPLE, i, a;
+    long weak = 0, seen = 0;
+    if (step < 1) step = 1;
+    for (i = 0; i < n; i += step) {
+        double sum = 0, t = nodes[i].tr_cap < 0 ? -nodes[i].tr_cap : nodes[i].tr_cap;
+        for (a = nodes[i].first; a < nodes[i + 1].first; a++)
+            sum += arcs[a].r_cap + arcs[arcs[a].aux].r_cap;
+        if (!(sum > 0)) continue;
+        seen++;
+        if (t < PRE_WEAK * sum) weak++;
+    }
+    return seen > 0 && 2 * weak > seen;
+}
+
+/* One step of sweep 1 of direction (c, sign) at node i: ab[i], the flow that can
+ * enter i and reach a sink further down its chain. */
+#define SWEEP1(c, sign, i)                                                         \
+    do {                                                                           \
+        double s_ = tc[i] < 0 ? -tc[i] : 0;                                        \
+        double r_ = (sign) > 0 ? (c)->rf[i] : (c)->rb[i];                          \
+        /* r_ > 0 only for an arc inside the graph: the index is valid */         \
+        double nx_ = r_ > 0 ? ab[(sign) > 0 ? (i) + (c)->o : (i) - (c)->o] : 0;    \
+        ab[i] = s_ + (r_ < nx_ ? r_ : nx_);                                        \
+    } while (0)
+
+/* One step of sweep 2 of direction (c, sign) at node i: the flow that arrived
+ * (inq[i]) goes to i's sink first, then on down the chain together with as much
+ * of i's own source capacity as the rest of the chain can take. */
+static double sweep2(const chain_dir *c, int sign, gcut_index i, double *tc, const double *ab,
+                     double *inq)
+{
+    double in = inq[i], tr = tc[i], room, push, r, delivered = 0;
+    double *fw, *bw;
+    gcut_index j;
+    if (in == 0 && !(tr > 0)) return 0;
+    inq[i] = 0;
+    if (tr < 0) {
+        double dl = in < -tr ? in : -tr;
+        tr += dl;
+        in -= dl;
+        delivered = dl;
+    }
+    fw = sign > 0 ? c->rf : c->rb; /* residual of the chain arc out of i */
+    bw = sign > 0 ? c->rb : c->rf; /* ... of its sister, at the next node */
+    r = fw[i];
+    j = sign > 0 ? i + c->o : i - c->o;
+    room = r > 0 ? (r < ab[j] ? r : ab[j]) : 0;
+    if (in > room) in = room; /* cannot happen: in <= ab[i] (integers, exact) */
+    push = in;
+    if (tr > 0 && room > push) {
+        double take = room - push < tr ? room - push : tr;
+        tr -= take;
+        push += take;
+    }
+    tc[i] = tr;
+    if (push > 0) {
+        fw[i] = r - push;
+        bw[j] += push;
+        inq[j] += push;
+    }
+    return delivered;
+}
+
+/* One pass over the node ids (increasing if inc): sweep 2 of direction (c2, s2)
+ * and sweep 1 of the next direction (c1, s1), either may be absent.  At node i
+ * the first finishes tc[i] and the residual the second reads (every push into
+ * i came from a node before it in this pass), and the second reads ab only
+ * behind i while the first reads it only ahead, so one ab array serves both. */
+static double fused_pass(gcut_index n, int inc, const chain_dir *c2, int s2,
+                         const chain_dir *c1, int s1, double *tc, double *ab, double *inq)
+{
+    double delivered = 0;
+    gcut_index k, i;
+    for (k = 0; k < n; k++) {
+        i = inc ? k : n - 1 - k;
+        if (c2 != NULL) delivered += sweep2(c2, s2, i, tc, ab, inq);
+        if (c1 != NULL) SWEEP1(c1, s1, i);
+    }
+    return delivered;
+}
+
+int gcut__preflow_chains(gcut_graph *g, int force)
+{
+    gcut__node *nodes = g->nodes;
+    gcut__arc *arcs = g->arcs;
+    gcut_index n = g->n_nodes, i, a, W;
+    chain_dir d[2];
+    int nd, k;
+    double *tc, *ab, *inq, *buf, flow = 0;
+    gcut_index *ibuf;
+    size_t nb, ni;
+    if (!g->all_int || n < 2) return 0;
+#ifdef GCUT_ARCS_CSR
+    if (!g->csr) return 0;
+#else
+    if (!g->rt_csr && !g->csr) return 0;
+#endif
+    if (!force) {
+        if (n < PRE_MIN_NODES) return 0;
+        if ((double)g->n_edges * 2.0 > PRE_MAX_ARCS_PER_NODE * (double)n) return 0;
+        if (!weak_data(g)) return 0;
+    }
+    W = grid_span(g);
+    nd = W > 1 ? 2 : 1;
+    nb = (size_t)n * (size_t)(3 + 2 * nd);
+    ni = (size_t)n * (size_t)nd;
+    buf = (double *)gcut__alloc(&g->mem, nb * sizeof(double));
+    ibuf = buf == NULL ? NULL : (gcut_index *)gcut__alloc(&g->mem, ni * sizeof(gcut_index));
+    if (ibuf == NULL) {
+        gcut__free(&g->mem, buf, nb * sizeof(double));
+        return 0;
+    }
+    tc = buf;
+    ab = buf + n;
+    inq = buf + 2 * (size_t)n;
+    for (k = 0; k < nd; k++) {
+        d[k].o = k == 0 ? 1 : W;
+        d[k].ca = ibuf + (size_t)k * (size_t)n;
+        d[k].rf = buf + (size_t)(3 + 2 * k) * (size_t)n;
+        d[k].rb = d[k].rf + n;
+    }
+    memset(inq, 0, (size_t)n * sizeof(double));
+    for (k = 0; k < nd; k++) /* rb[i] of a node no chain arc enters */
+        for (i = 0; i < d[k].o && i < n; i++) d[k].rb[i] = 0;
+    /* copy in: the chain arcs, their residuals and the terminal capacities */
+    for (i = 0; i < n; i++) {
+        tc[i] = nodes[i].tr_cap;
+        if (tc[i] == GCUT_INF || tc[i] == -GCUT_INF) goto skip;
+        for (k = 0; k < nd; k++) {
+            d[k].ca[i] = GCUT__NONE;
+            d[k].rf[i] = 0;
+            if (i + d[k].o < n) d[k].rb[i + d[k].o] = 0;
+        }
+        for (a = nodes[i].first; a < nodes[i + 1].first; a++) {
+            gcut_index h = arcs[a].head;
+            for (k = 0; k < nd; k++)
+                if (h == i + d[k].o && d[k].ca[i] == GCUT__NONE) {
+                    double r = arcs[a].r_cap, rs = arcs[arcs[a].aux].r_cap;
+                    if (r == GCUT_INF || rs == GCUT_INF) goto skip;
+                    d[k].ca[i] = a;
+                    d[k].rf[i] = r;
+                    d[k].rb[h] = rs;
+                }
+        }
+    }
+    /* directions +1, -1, +W, -W; sweep 1 of +o runs from the high ids down, its
+     * sweep 2 up, and the reverse for -o: five passes for the eight sweeps */
+    fused_pass(n, 0, NULL, 0, &d[0], 1, tc, ab, inq);
+    flow += fused_pass(n, 1, &d[0], 1, &d[0], -1, tc, ab, inq);
+    if (nd == 2) {
+        flow += fused_pass(n, 0, &d[0], -1, &d[1], 1, tc, ab, inq);
+        flow += fused_pass(n, 1, &d[1], 1, &d[1], -1, tc, ab, inq);
+        flow += fused_pass(n, 0, &d[1], -1, NULL, 0, tc, ab, inq);
+    } else {
+        flow += fused_pass(n, 0, &d[0], -1, NULL, 0, tc, ab, inq);
+    }
+    /* write back what changed */
+    for (i = 0; i < n; i++) {
+        if (nodes[i].tr_cap != tc[i]) nodes[i].tr_cap = tc[i];
+        for (k = 0; k < nd; k++) {
+            a = d[k].ca[i];
+            if (a == GCUT__NONE) continue;
+            if (arcs[a].r_cap != d[k].rf[i]) {
+                arcs[a].r_cap = d[k].rf[i];
+                arcs[arcs[a].aux].r_cap = d[k].rb[i + d[k].o];
+            }
+        }
+    }
+    g->flow += flow;
+    g->pre_flow = flow;
+    gcut__free(&g->mem, ibuf, ni * sizeof(gcut_index));
+    gcut__free(&g->mem, buf, nb * sizeof(double));
+    return flow > 0;
+skip:
+    gcut__free(&g->mem, ibuf, ni * sizeof(gcut_index));
+    gcut__free(&g->mem, buf, nb * sizeof(double));
+    return 0;
+}
