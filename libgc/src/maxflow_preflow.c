@@ -35,8 +35,8 @@
  * Exactness: only for graphs whose capacities are all integers (g->all_int):
  * the sweeps' sums and minima are then exact in doubles.  Graphs with an
  * infinite capacity on a chain arc or a t-link are left alone (BK decides
- * those).  Temporary memory: 2 indices + 7 doubles per node (64 bytes, 72 with
- * GCUT_INDEX64) through the graph's counting allocator; when it is not
+ * those).  Temporary memory: 6 doubles per node (48 bytes; the chain arcs
+ * themselves are kept in the node records' search-tree fields) through the graph's counting allocator; when it is not
  * available the pre-flow is skipped (the solve does not need it).
  *
  * When (GCUT_PREFLOW_AUTO): node-contiguous graphs of >= 4096 nodes with at most
@@ -48,8 +48,20 @@
  * where the pre-flow pays: BK 0.069 -> 0.050 s on 1024^2);
  * on the segmentation grids the pre-flow carries half of the flow but BK's time
  * stays (its tree growth over every node dominates), so there it only costs.
+ * AUTO also requires that the graph plus these arrays stay within the memory
+ * Kolmogorov's maxflow 3.0x takes for the same graph (the bound the README
+ * states for the core): with 32-bit ids from about 3.6 arcs per node for a graph
+ * read from DIMACS (22 bytes per arc), never with 64-bit ids.
  */
-#include <string.h>
+#ifdef GCUT_PREFLOW_TIMING /* phase times on stderr (benchmarking only) */
+#include <stdio.h>
+#include <time.h>
+#define PT_DECL clock_t c0 = clock(), c1 = 0, c2 = 0;
+#define PT_SET(v) (v = clock())
+#else
+#define PT_DECL
+#define PT_SET(v) ((void)0)
+#endif
 #include "graph_internal.h"
 
 #define PRE_MIN_NODES 4096
@@ -60,9 +72,8 @@
 /* the residuals of one direction pair (+o, -o) */
 typedef struct chain_dir {
     gcut_index o;     /* offset (> 0) */
-    gcut_index *ca;   /* ca[i]: arc i -> i+o, or GCUT__NONE */
     double *rf;       /* rf[i]: residual of i -> i+o (0 if none) */
-    double *rb;       /* rb[i]: residual of i -> i-o (the sister of ca[i-o]; 0 if none) */
+    double *rb;       /* rb[i]: residual of i -> i-o (the sister of node i-o's chain arc; 0 if none) */
 } chain_dir;
 
 /* The most frequent span j - i > 1 of the sampled arcs if it is at least half of
@@ -125,28 +136,37 @@ static int weak_data(const gcut_graph *g)
     } while (0)
 
 /* One step of sweep 2 of direction (c, sign) at node i: the flow that arrived
- * (inq[i]) goes to i's sink first, then on down the chain together with as much
- * of i's own source capacity as the rest of the chain can take. */
-static double sweep2(const chain_dir *c, int sign, gcut_index i, double *tc, const double *ab,
-                     double *inq)
+ * from the previous node of the chain goes to i's sink first, then on down the
+ * chain together with as much of i's own source capacity as the rest of the
+ * chain can take.  The flow sent on to the next node j is stored in ab[j],
+ * whose value (the capacity below j) only i reads, just before: no separate
+ * array for the arriving flow.  Every node with a next index writes ab[j], so
+ * ab[i] holds the arriving flow whenever i has a previous index. */
+static double sweep2(const chain_dir *c, int sign, gcut_index n, gcut_index i, double *tc,
+                     double *ab)
 {
-    double in = inq[i], tr = tc[i], room, push, r, delivered = 0;
-    double *fw, *bw;
-    gcut_index j;
-    if (in == 0 && !(tr > 0)) return 0;
-    inq[i] = 0;
+    const gcut_index o = c->o;
+    const int has_prev = sign > 0 ? i >= o : i < n - o;
+    const int has_next = sign > 0 ? i < n - o : i >= o;
+    double in = has_prev ? ab[i] : 0, tr = tc[i], room = 0, push, r = 0, delivered = 0;
+    double *fw = sign > 0 ? c->rf : c->rb; /* residual of the chain arc out of i */
+    double *bw = sign > 0 ? c->rb : c->rf; /* ... of its sister, at the next node */
+    gcut_index j = sign > 0 ? i + o : i - o;
+    if (has_next) {
+        r = fw[i];
+        room = r > 0 ? (r < ab[j] ? r : ab[j]) : 0;
+    }
+    if (in == 0 && !(tr > 0)) {
+        if (has_next) ab[j] = 0;
+        return 0;
+    }
     if (tr < 0) {
         double dl = in < -tr ? in : -tr;
         tr += dl;
         in -= dl;
         delivered = dl;
     }
-    fw = sign > 0 ? c->rf : c->rb; /* residual of the chain arc out of i */
-    bw = sign > 0 ? c->rb : c->rf; /* ... of its sister, at the next node */
-    r = fw[i];
-    j = sign > 0 ? i + c->o : i - c->o;
-    room = r > 0 ? (r < ab[j] ? r : ab[j]) : 0;
-    if (in > room) in = room; /* cannot happen: in <= ab[i] (integers, exact) */
+    if (in > room) in = room; /* cannot happen: in <= the capacity below i (integers, exact) */
     push = in;
     if (tr > 0 && room > push) {
         double take = room - push < tr ? room - push : tr;
@@ -154,10 +174,12 @@ static double sweep2(const chain_dir *c, int sign, gcut_index i, double *tc, con
         push += take;
     }
     tc[i] = tr;
-    if (push > 0) {
-        fw[i] = r - push;
-        bw[j] += push;
-        inq[j] += push;
+    if (has_next) {
+        ab[j] = push;
+        if (push > 0) {
+            fw[i] = r - push;
+            bw[j] += push;
+        }
     }
     return delivered;
 }
@@ -165,20 +187,43 @@ static double sweep2(const chain_dir *c, int sign, gcut_index i, double *tc, con
 /* One pass over the node ids (increasing if inc): sweep 2 of direction (c2, s2)
  * and sweep 1 of the next direction (c1, s1), either may be absent.  At node i
  * the first finishes tc[i] and the residual the second reads (every push into
- * i came from a node before it in this pass), and the second reads ab only
- * behind i while the first reads it only ahead, so one ab array serves both. */
+ * i came from a node before it in this pass) and reads its own ab[i] before the
+ * second overwrites it; the second reads ab only behind i, the first writes it
+ * only ahead of i, so one ab array serves both. */
 static double fused_pass(gcut_index n, int inc, const chain_dir *c2, int s2,
-                         const chain_dir *c1, int s1, double *tc, double *ab, double *inq)
+                         const chain_dir *c1, int s1, double *tc, double *ab)
 {
     double delivered = 0;
     gcut_index k, i;
     for (k = 0; k < n; k++) {
         i = inc ? k : n - 1 - k;
-        if (c2 != NULL) delivered += sweep2(c2, s2, i, tc, ab, inq);
+        if (c2 != NULL) delivered += sweep2(c2, s2, n, i, tc, ab);
         if (c1 != NULL) SWEEP1(c1, s1, i);
     }
     return delivered;
 }
+
+/* The chain arc of node i in direction k (i -> i + o_k), kept during the
+ * pre-flow in the node record's search-tree fields: they are free before a
+ * fresh solve, whose initialisation (init_fresh in maxflow_bk.c) overwrites
+ * both. */
+#define CHAIN_ARC(nodes, k, i) (*((k) == 0 ? &(nodes)[i].parent : &(nodes)[i].next))
+
+/* The arc i -> i - o_k: the sister of node (i - o_k)'s chain arc, or none. */
+static gcut_index back_arc(const gcut__node *nodes, const gcut__arc *arcs, int k, gcut_index i,
+                           gcut_index o)
+{
+    gcut_index a;
+    if (i < o) return GCUT__NONE;
+    a = k == 0 ? nodes[i - o].parent : nodes[i - o].next;
+    return a == GCUT__NONE ? GCUT__NONE : arcs[a].aux;
+}
+
+/* AUTO keeps the peak memory of the solve (graph + the pre-flow's arrays) within
+ * what Kolmogorov's maxflow 3.0x needs for the same graph (48 bytes per node, 32
+ * per arc with double capacities), the bound the core is held to (README). */
+#define KZ3_NODE_BYTES 48.0
+#define KZ3_ARC_BYTES 32.0
 
 int gcut__preflow_chains(gcut_graph *g, int force)
 {
@@ -187,93 +232,100 @@ int gcut__preflow_chains(gcut_graph *g, int force)
     gcut_index n = g->n_nodes, i, a, W;
     chain_dir d[2];
     int nd, k;
-    double *tc, *ab, *inq, *buf, flow = 0;
-    gcut_index *ibuf;
-    size_t nb, ni;
+    double *tc, *ab, *buf, flow = 0, apn;
+    size_t nb;
+    PT_DECL
     if (!g->all_int || n < 2) return 0;
 #ifdef GCUT_ARCS_CSR
     if (!g->csr) return 0;
 #else
     if (!g->rt_csr && !g->csr) return 0;
 #endif
+    apn = (double)g->n_edges * 2.0 / (double)n; /* arcs per node */
     if (!force) {
+        double own_node = (double)(sizeof(gcut__node) + sizeof(gcut_index));
+        double own_arc = (double)sizeof(gcut__arc) + (double)sizeof(double) / 2.0 +
+                         (g->edge_pos != NULL ? (double)sizeof(gcut_index) / 2.0 : 0.0);
         if (n < PRE_MIN_NODES) return 0;
-        if ((double)g->n_edges * 2.0 > PRE_MAX_ARCS_PER_NODE * (double)n) return 0;
+        if (apn > PRE_MAX_ARCS_PER_NODE) return 0;
+        if (own_node + 6.0 * sizeof(double) + own_arc * apn > KZ3_NODE_BYTES + KZ3_ARC_BYTES * apn)
+            return 0;
         if (!weak_data(g)) return 0;
     }
     W = grid_span(g);
     nd = W > 1 ? 2 : 1;
-    nb = (size_t)n * (size_t)(3 + 2 * nd);
-    ni = (size_t)n * (size_t)nd;
+    nb = (size_t)n * (size_t)(2 + 2 * nd);
     buf = (double *)gcut__alloc(&g->mem, nb * sizeof(double));
-    ibuf = buf == NULL ? NULL : (gcut_index *)gcut__alloc(&g->mem, ni * sizeof(gcut_index));
-    if (ibuf == NULL) {
-        gcut__free(&g->mem, buf, nb * sizeof(double));
-        return 0;
-    }
+    if (buf == NULL) return 0;
     tc = buf;
     ab = buf + n;
-    inq = buf + 2 * (size_t)n;
     for (k = 0; k < nd; k++) {
         d[k].o = k == 0 ? 1 : W;
-        d[k].ca = ibuf + (size_t)k * (size_t)n;
-        d[k].rf = buf + (size_t)(3 + 2 * k) * (size_t)n;
+        d[k].rf = buf + (size_t)(2 + 2 * k) * (size_t)n;
         d[k].rb = d[k].rf + n;
     }
-    memset(inq, 0, (size_t)n * sizeof(double));
-    for (k = 0; k < nd; k++) /* rb[i] of a node no chain arc enters */
-        for (i = 0; i < d[k].o && i < n; i++) d[k].rb[i] = 0;
-    /* copy in: the chain arcs, their residuals and the terminal capacities */
+    /* copy in, one pass over the arcs in order: the chain arcs (into the node
+     * records), their residuals, and the residuals of their sisters, which lie in
+     * the range of node i+o and are read when that node is scanned */
     for (i = 0; i < n; i++) {
+        gcut_index cb[2];
         tc[i] = nodes[i].tr_cap;
         if (tc[i] == GCUT_INF || tc[i] == -GCUT_INF) goto skip;
         for (k = 0; k < nd; k++) {
-            d[k].ca[i] = GCUT__NONE;
+            CHAIN_ARC(nodes, k, i) = GCUT__NONE;
+            cb[k] = back_arc(nodes, arcs, k, i, d[k].o);
             d[k].rf[i] = 0;
-            if (i + d[k].o < n) d[k].rb[i + d[k].o] = 0;
+            d[k].rb[i] = 0;
         }
         for (a = nodes[i].first; a < nodes[i + 1].first; a++) {
             gcut_index h = arcs[a].head;
-            for (k = 0; k < nd; k++)
-                if (h == i + d[k].o && d[k].ca[i] == GCUT__NONE) {
-                    double r = arcs[a].r_cap, rs = arcs[arcs[a].aux].r_cap;
-                    if (r == GCUT_INF || rs == GCUT_INF) goto skip;
-                    d[k].ca[i] = a;
+            double r = arcs[a].r_cap;
+            for (k = 0; k < nd; k++) {
+                if (h == i + d[k].o && CHAIN_ARC(nodes, k, i) == GCUT__NONE) {
+                    if (r == GCUT_INF) goto skip;
+                    CHAIN_ARC(nodes, k, i) = a;
                     d[k].rf[i] = r;
-                    d[k].rb[h] = rs;
                 }
+                if (a == cb[k]) {
+                    if (r == GCUT_INF) goto skip;
+                    d[k].rb[i] = r;
+                }
+            }
         }
     }
+    PT_SET(c1);
     /* directions +1, -1, +W, -W; sweep 1 of +o runs from the high ids down, its
      * sweep 2 up, and the reverse for -o: five passes for the eight sweeps */
-    fused_pass(n, 0, NULL, 0, &d[0], 1, tc, ab, inq);
-    flow += fused_pass(n, 1, &d[0], 1, &d[0], -1, tc, ab, inq);
+    fused_pass(n, 0, NULL, 0, &d[0], 1, tc, ab);
+    flow += fused_pass(n, 1, &d[0], 1, &d[0], -1, tc, ab);
     if (nd == 2) {
-        flow += fused_pass(n, 0, &d[0], -1, &d[1], 1, tc, ab, inq);
-        flow += fused_pass(n, 1, &d[1], 1, &d[1], -1, tc, ab, inq);
-        flow += fused_pass(n, 0, &d[1], -1, NULL, 0, tc, ab, inq);
+        flow += fused_pass(n, 0, &d[0], -1, &d[1], 1, tc, ab);
+        flow += fused_pass(n, 1, &d[1], 1, &d[1], -1, tc, ab);
+        flow += fused_pass(n, 0, &d[1], -1, NULL, 0, tc, ab);
     } else {
-        flow += fused_pass(n, 0, &d[0], -1, NULL, 0, tc, ab, inq);
+        flow += fused_pass(n, 0, &d[0], -1, NULL, 0, tc, ab);
     }
-    /* write back what changed */
+    PT_SET(c2);
+    /* write back what changed (both arcs of a pair lie in their tails' ranges) */
     for (i = 0; i < n; i++) {
         if (nodes[i].tr_cap != tc[i]) nodes[i].tr_cap = tc[i];
         for (k = 0; k < nd; k++) {
-            a = d[k].ca[i];
-            if (a == GCUT__NONE) continue;
-            if (arcs[a].r_cap != d[k].rf[i]) {
-                arcs[a].r_cap = d[k].rf[i];
-                arcs[arcs[a].aux].r_cap = d[k].rb[i + d[k].o];
-            }
+            a = CHAIN_ARC(nodes, k, i);
+            if (a != GCUT__NONE && arcs[a].r_cap != d[k].rf[i]) arcs[a].r_cap = d[k].rf[i];
+            a = back_arc(nodes, arcs, k, i, d[k].o);
+            if (a != GCUT__NONE && arcs[a].r_cap != d[k].rb[i]) arcs[a].r_cap = d[k].rb[i];
         }
     }
     g->flow += flow;
     g->pre_flow = flow;
-    gcut__free(&g->mem, ibuf, ni * sizeof(gcut_index));
+#ifdef GCUT_PREFLOW_TIMING
+    fprintf(stderr, "preflow: W=%ld copy %.4f push %.4f back %.4f flow %.0f\n", (long)W,
+            (double)(c1 - c0) / CLOCKS_PER_SEC, (double)(c2 - c1) / CLOCKS_PER_SEC,
+            (double)(clock() - c2) / CLOCKS_PER_SEC, flow);
+#endif
     gcut__free(&g->mem, buf, nb * sizeof(double));
     return flow > 0;
 skip:
-    gcut__free(&g->mem, ibuf, ni * sizeof(gcut_index));
     gcut__free(&g->mem, buf, nb * sizeof(double));
     return 0;
 }

@@ -73,7 +73,7 @@ static gcut_graph *build(const model *md, int preflow, int csr)
 
 /* A W x H grid in scan order.  weak: t-links small against the edges (as in
  * alpha-expansion moves), else as strong as them.  n8: diagonals too. */
-static void grid_model(model *md, rng *r, int W, int H, int weak, int n8, int inf)
+static void grid_model(model *md, rng *r, int W, int H, int weak, int n8, int inf, int holes)
 {
     int x, y, k;
     model_init(md, W * H);
@@ -89,7 +89,7 @@ static void grid_model(model *md, rng *r, int W, int H, int weak, int n8, int in
             for (d = 0; d < (n8 ? 4 : 2); d++) {
                 int xx = x + (d == 0 ? 1 : d == 1 ? 0 : d == 2 ? 1 : -1), yy = y + (d == 0 ? 0 : 1);
                 double c, rv;
-                if (xx < 0 || xx >= W || yy >= H || rng_int(r, 10) == 0) continue; /* some missing */
+                if (xx < 0 || xx >= W || yy >= H || (holes && rng_int(r, 10) == 0)) continue; /* some missing */
                 c = (double)rng_int(r, weak ? 30 : 10);
                 rv = rng_int(r, 3) == 0 ? (double)rng_int(r, weak ? 30 : 10) : c; /* asymmetric */
                 if (rng_int(r, 8) == 0) c = 0;
@@ -164,7 +164,7 @@ static void grid_cases(int ncases, unsigned long seed0)
         rng_seed(&r, seed);
         W = 2 + rng_int(&r, 30);
         H = 1 + rng_int(&r, 20);
-        grid_model(&md, &r, W, H, rng_int(&r, 2), rng_int(&r, 4) == 0, 0);
+        grid_model(&md, &r, W, H, rng_int(&r, 2), rng_int(&r, 4) == 0, 0, rng_int(&r, 2));
         solve_both(&md, &r, "grid", seed, 0);
         model_free(&md);
     }
@@ -226,7 +226,7 @@ static void inf_and_real_cases(int ncases, unsigned long seed0)
         gcut_status sa, sb;
         rng_seed(&r, seed);
         grid_model(&md, &r, 2 + rng_int(&r, 12), 1 + rng_int(&r, 10), rng_int(&r, 2), 0,
-                   1 + rng_int(&r, 3));
+                   1 + rng_int(&r, 3), 1);
         g = build(&md, GCUT_PREFLOW_CHAINS, 1);
         b = build(&md, GCUT_PREFLOW_NONE, 1);
         sa = gcut_graph_maxflow(g, 0, &fa);
@@ -248,7 +248,7 @@ static void inf_and_real_cases(int ncases, unsigned long seed0)
         double f;
         int k;
         rng_seed(&r, 4242UL + (unsigned long)c);
-        grid_model(&md, &r, 3 + rng_int(&r, 10), 2 + rng_int(&r, 8), 1, 0, 0);
+        grid_model(&md, &r, 3 + rng_int(&r, 10), 2 + rng_int(&r, 8), 1, 0, 0, 1);
         for (k = 0; k < md.n; k++) md.cs[k] += 0.25;
         g = build(&md, GCUT_PREFLOW_CHAINS, 1);
         CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK, "real");
@@ -266,12 +266,19 @@ static void auto_cases(void)
     gcut_graph *g;
     double f, v;
     rng_seed(&r, 77);
-    /* weak data, 80 x 60 = 4800 nodes: AUTO runs it, on the node-contiguous form only */
-    grid_model(&md, &r, 80, 60, 1, 0, 0);
+    /* weak data, 80 x 60 = 4800 nodes, all edges (3.96 arcs per node): AUTO runs it,
+     * on the node-contiguous form only, and with 32-bit ids only (with 64-bit ids
+     * the graph plus the pre-flow's arrays would need more memory than
+     * Kolmogorov's maxflow 3.0x) */
+    grid_model(&md, &r, 80, 60, 1, 0, 0, 0);
     g = build(&md, GCUT_PREFLOW_AUTO, 1);
     CHECK(gcut_graph_get_option(g, GCUT_OPT_PREFLOW, &v) == GCUT_OK && v == GCUT_PREFLOW_AUTO, "default");
     CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK, "auto weak");
+#ifndef GCUT_INDEX64
     CHECK(g->pre_flow > 0, "AUTO did not run the pre-flow on a weak-data grid");
+#else
+    CHECK(g->pre_flow == 0, "AUTO ran the pre-flow with 64-bit ids");
+#endif
     verify_flow(&md, g, f, "auto weak", 77, 0);
     gcut_graph_free(g);
     g = build(&md, GCUT_PREFLOW_AUTO, 0);
@@ -285,8 +292,16 @@ static void auto_cases(void)
     CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK && g->pre_flow == 0, "NONE");
     gcut_graph_free(g);
     model_free(&md);
+    /* weak data with a tenth of the edges missing (3.6 arcs per node): the memory
+     * bound keeps AUTO off */
+    grid_model(&md, &r, 80, 60, 1, 0, 0, 1);
+    g = build(&md, GCUT_PREFLOW_AUTO, 1);
+    CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK, "auto sparse");
+    CHECK(g->pre_flow == 0, "AUTO ran the pre-flow on a sparse grid");
+    gcut_graph_free(g);
+    model_free(&md);
     /* strong data: not run */
-    grid_model(&md, &r, 80, 60, 0, 0, 0);
+    grid_model(&md, &r, 80, 60, 0, 0, 0, 0);
     g = build(&md, GCUT_PREFLOW_AUTO, 1);
     CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK, "auto strong");
     CHECK(g->pre_flow == 0, "AUTO ran the pre-flow on a strong-data grid (%g)", g->pre_flow);
@@ -323,7 +338,7 @@ static void oom_loop(void)
     long k, total, e = 0;
     double ref, fl;
     rng_seed(&r, 11);
-    grid_model(&md, &r, 12, 9, 1, 0, 0);
+    grid_model(&md, &r, 12, 9, 1, 0, 0, 1);
     ca_init(&ca, -1);
     CHECK(oom_script(&ca, &md, &ref, &e), "script without failures");
     CHECK(ref == ek_of(&md, NULL), "oom reference flow");
