@@ -124,17 +124,6 @@ static int weak_data(const gcut_graph *g)
     return seen > 0 && 2 * weak > seen;
 }
 
-/* One step of sweep 1 of direction (c, sign) at node i: ab[i], the flow that can
- * enter i and reach a sink further down its chain. */
-#define SWEEP1(c, sign, i)                                                         \
-    do {                                                                           \
-        double s_ = tc[i] < 0 ? -tc[i] : 0;                                        \
-        double r_ = (sign) > 0 ? (c)->rf[i] : (c)->rb[i];                          \
-        /* r_ > 0 only for an arc inside the graph: the index is valid */         \
-        double nx_ = r_ > 0 ? ab[(sign) > 0 ? (i) + (c)->o : (i) - (c)->o] : 0;    \
-        ab[i] = s_ + (r_ < nx_ ? r_ : nx_);                                        \
-    } while (0)
-
 /* One step of sweep 2 of direction (c, sign) at node i: the flow that arrived
  * from the previous node of the chain goes to i's sink first, then on down the
  * chain together with as much of i's own source capacity as the rest of the
@@ -193,12 +182,20 @@ static double sweep2(const chain_dir *c, int sign, gcut_index n, gcut_index i, d
 static double fused_pass(gcut_index n, int inc, const chain_dir *c2, int s2,
                          const chain_dir *c1, int s1, double *tc, double *ab)
 {
-    double delivered = 0;
+    double delivered = 0, carry = 0;
+    const int o1 = c1 != NULL && c1->o == 1; /* sweep 1 along rows: its last value */
     gcut_index k, i;
     for (k = 0; k < n; k++) {
         i = inc ? k : n - 1 - k;
         if (c2 != NULL) delivered += sweep2(c2, s2, n, i, tc, ab);
-        if (c1 != NULL) SWEEP1(c1, s1, i);
+        if (c1 != NULL) {
+            /* ab[i] = sink(i) + min(r, ab[next node]); along rows the next node
+             * is the previous step's (kept in carry: a chain of dependent loads
+             * through memory costs more); r > 0 only inside the graph */
+            double sk = tc[i] < 0 ? -tc[i] : 0, r = s1 > 0 ? c1->rf[i] : c1->rb[i], nx = 0;
+            if (r > 0) nx = o1 ? carry : ab[s1 > 0 ? i + c1->o : i - c1->o];
+            carry = ab[i] = sk + (r < nx ? r : nx);
+        }
     }
     return delivered;
 }

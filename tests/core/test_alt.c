@@ -51,23 +51,6 @@ static gcut_graph *build(const model *md, int algo)
     return g;
 }
 
-static void add_medge(model *md, int i, int j, double cap, double rev)
-{
-    if (md->m == md->cap_m) {
-        md->cap_m = md->cap_m * 2 + 16;
-        md->e = realloc(md->e, sizeof(medge) * (size_t)md->cap_m);
-    }
-    md->e[md->m].i = i; md->e[md->m].j = j; md->e[md->m].cap = cap; md->e[md->m].rev = rev;
-    md->m++;
-}
-
-static void model_init(model *md, int n)
-{
-    md->n = n; md->m = 0; md->cap_m = 0; md->e = NULL;
-    md->cs = calloc((size_t)n + 1, sizeof(double));
-    md->ct = calloc((size_t)n + 1, sizeof(double));
-}
-
 /* Segments of a BK solve of the same model (fresh graph). */
 static void bk_segments(const model *md, unsigned char *seg, double *flow, gcut_status *st)
 {

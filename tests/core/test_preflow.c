@@ -24,23 +24,6 @@
  */
 #include "testmodel.h"
 
-static void add_medge(model *md, int i, int j, double cap, double rev)
-{
-    if (md->m == md->cap_m) {
-        md->cap_m = md->cap_m * 2 + 16;
-        md->e = realloc(md->e, sizeof(medge) * (size_t)md->cap_m);
-    }
-    md->e[md->m].i = i; md->e[md->m].j = j; md->e[md->m].cap = cap; md->e[md->m].rev = rev;
-    md->m++;
-}
-
-static void model_init(model *md, int n)
-{
-    md->n = n; md->m = 0; md->cap_m = 0; md->e = NULL;
-    md->cs = calloc((size_t)n + 1, sizeof(double));
-    md->ct = calloc((size_t)n + 1, sizeof(double));
-}
-
 /* The model as a gcut graph; csr: in the node-contiguous form (as the DIMACS
  * reader leaves it).  NULL if an allocation failed. */
 static gcut_graph *build_with(const model *md, const gcut_allocator *a, int preflow, int csr)
@@ -274,13 +257,31 @@ static void auto_cases(void)
     g = build(&md, GCUT_PREFLOW_AUTO, 1);
     CHECK(gcut_graph_get_option(g, GCUT_OPT_PREFLOW, &v) == GCUT_OK && v == GCUT_PREFLOW_AUTO, "default");
     CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK, "auto weak");
-#ifndef GCUT_INDEX64
-    CHECK(g->pre_flow > 0, "AUTO did not run the pre-flow on a weak-data grid");
-#else
+#ifdef GCUT_INDEX64
     CHECK(g->pre_flow == 0, "AUTO ran the pre-flow with 64-bit ids");
-#endif
     verify_flow(&md, g, f, "auto weak", 77, 0);
     gcut_graph_free(g);
+#else
+    CHECK(g->pre_flow > 0, "AUTO did not run the pre-flow on a weak-data grid");
+    verify_flow(&md, g, f, "auto weak", 77, 0);
+    gcut_graph_free(g);
+    {   /* the pre-flow's temporary memory, measured: 6 doubles per node */
+        count_alloc ca;
+        long before, extra;
+        ca_init(&ca, -1);
+        g = build_with(&md, &ca.a, GCUT_PREFLOW_AUTO, 1);
+        CHECK(g != NULL, "build (counted)");
+        before = ca.live_bytes;
+        ca.max_live = before;
+        CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK && g->pre_flow > 0, "auto weak (counted)");
+        extra = ca.max_live - before;
+        printf("pre-flow temporary memory: %ld bytes for %d nodes (%.1f per node), graph %ld bytes\n",
+               extra, md.n, (double)extra / md.n, before);
+        CHECK(extra == (long)(6 * sizeof(double)) * md.n, "pre-flow took %ld bytes, not 48 per node", extra);
+        CHECK(ca.live_bytes == before, "pre-flow left %ld bytes allocated", ca.live_bytes - before);
+        gcut_graph_free(g);
+    }
+#endif
     g = build(&md, GCUT_PREFLOW_AUTO, 0);
     CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK, "auto weak linked");
 #ifndef GCUT_ARCS_CSR /* there every graph is node-contiguous from its first solve on */

@@ -21,6 +21,24 @@ typedef struct {
 
 static void model_free(model *md) { free(md->cs); free(md->ct); free(md->e); }
 
+/* An empty model of n nodes (no t-links, no edges) that add_medge grows. */
+T_MAYBE_UNUSED static void model_init(model *md, int n)
+{
+    md->n = n; md->m = 0; md->cap_m = 0; md->e = NULL;
+    md->cs = calloc((size_t)n + 1, sizeof(double));
+    md->ct = calloc((size_t)n + 1, sizeof(double));
+}
+
+T_MAYBE_UNUSED static void add_medge(model *md, int i, int j, double cap, double rev)
+{
+    if (md->m == md->cap_m) {
+        md->cap_m = md->cap_m * 2 + 16;
+        md->e = realloc(md->e, sizeof(medge) * (size_t)md->cap_m);
+    }
+    md->e[md->m].i = i; md->e[md->m].j = j; md->e[md->m].cap = cap; md->e[md->m].rev = rev;
+    md->m++;
+}
+
 /* the oracle's flow; side (n entries, may be NULL) gets its cut */
 static double ek_of(const model *md, int *side)
 {

@@ -97,6 +97,13 @@ def test_option_names():
     with pytest.raises(TypeError, match="real number"):
         g.set_option("threads", "2")
     g.set_option("threads", 1)
+    from gcut.graph import PREFLOW_AUTO, PREFLOW_CHAINS
+    assert g.get_option("preflow") == PREFLOW_AUTO
+    g.set_option("preflow", PREFLOW_CHAINS)
+    assert g.get_option("preflow") == PREFLOW_CHAINS
+    with pytest.raises(gcut.InvalidArgument, match="preflow"):
+        g.set_option("preflow", 5)
+    assert g.get_option("preflow") == PREFLOW_CHAINS
 
 
 # ---- Graph: arrays -----------------------------------------------------------------

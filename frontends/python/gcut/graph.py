@@ -61,10 +61,12 @@ SOURCE = 0
 SINK = 1
 REUSE_TREES = 1
 
-OPT_MAX_NODES, OPT_MAX_ARCS, OPT_MEMORY_LIMIT, OPT_ALGORITHM, OPT_ORDER, OPT_THREADS = range(1, 7)
+(OPT_MAX_NODES, OPT_MAX_ARCS, OPT_MEMORY_LIMIT, OPT_ALGORITHM, OPT_ORDER, OPT_THREADS,
+ OPT_PREFLOW) = range(1, 8)
+PREFLOW_AUTO, PREFLOW_NONE, PREFLOW_CHAINS = 0, 1, 2
 _OPTIONS = {"max_nodes": OPT_MAX_NODES, "max_arcs": OPT_MAX_ARCS,
             "memory_limit": OPT_MEMORY_LIMIT, "algorithm": OPT_ALGORITHM,
-            "order": OPT_ORDER, "threads": OPT_THREADS}
+            "order": OPT_ORDER, "threads": OPT_THREADS, "preflow": OPT_PREFLOW}
 
 
 def vonNeumann_structure(ndim=2, directed=False):
@@ -497,7 +499,9 @@ class Graph(Handle):
 
     # ---- misc ----------------------------------------------------------------------
     def set_option(self, name, value):
-        """name: 'max_nodes', 'max_arcs', 'memory_limit', 'algorithm', 'order', 'threads'."""
+        """name: 'max_nodes', 'max_arcs', 'memory_limit', 'algorithm', 'order', 'threads',
+        'preflow' (PREFLOW_AUTO / PREFLOW_NONE / PREFLOW_CHAINS; it acts on graphs in the
+        node-contiguous form, e.g. read from DIMACS)."""
         key = _option_key(name, "set_option")
         self._check(fn("gcut_graph_set_option")(self._handle(), key,
                                                 real_arg(value, "set_option(%s)" % (name,))),
