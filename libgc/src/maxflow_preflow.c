@@ -134,43 +134,34 @@ static int weak_data(const gcut_graph *g)
 static double sweep2(const chain_dir *c, int sign, gcut_index n, gcut_index i, double *tc,
                      double *ab)
 {
+    /* written with min/max instead of data-dependent branches (the signs of the
+     * terminal capacities along a chain are random): a node with nothing to
+     * pass on computes push = 0 and stores what it read */
     const gcut_index o = c->o;
     const int has_prev = sign > 0 ? i >= o : i < n - o;
     const int has_next = sign > 0 ? i < n - o : i >= o;
-    double in = has_prev ? ab[i] : 0, tr = tc[i], room = 0, push, r = 0, delivered = 0;
+    double in = has_prev ? ab[i] : 0, tr = tc[i], room = 0, r = 0, sink, dl, src, take;
     double *fw = sign > 0 ? c->rf : c->rb; /* residual of the chain arc out of i */
     double *bw = sign > 0 ? c->rb : c->rf; /* ... of its sister, at the next node */
     gcut_index j = sign > 0 ? i + o : i - o;
     if (has_next) {
         r = fw[i];
-        room = r > 0 ? (r < ab[j] ? r : ab[j]) : 0;
+        room = r < ab[j] ? r : ab[j]; /* ab >= 0, so 0 when r is */
     }
-    if (in == 0 && !(tr > 0)) {
-        if (has_next) ab[j] = 0;
-        return 0;
-    }
-    if (tr < 0) {
-        double dl = in < -tr ? in : -tr;
-        tr += dl;
-        in -= dl;
-        delivered = dl;
-    }
-    if (in > room) in = room; /* cannot happen: in <= the capacity below i (integers, exact) */
-    push = in;
-    if (tr > 0 && room > push) {
-        double take = room - push < tr ? room - push : tr;
-        tr -= take;
-        push += take;
-    }
-    tc[i] = tr;
+    sink = tr < 0 ? -tr : 0;
+    dl = in < sink ? in : sink;        /* to i's sink first */
+    in -= dl;
+    in = in < room ? in : room;        /* no-op: in <= the capacity below i (exact integers) */
+    src = tr > 0 ? tr : 0;
+    take = room - in < src ? room - in : src; /* i's own source capacity that fits */
+    tc[i] = tr + dl - take;
     if (has_next) {
+        double push = in + take;
         ab[j] = push;
-        if (push > 0) {
-            fw[i] = r - push;
-            bw[j] += push;
-        }
+        fw[i] = r - push;
+        bw[j] += push;
     }
-    return delivered;
+    return dl;
 }
 
 /* One pass over the node ids (increasing if inc): sweep 2 of direction (c2, s2)
