@@ -27,17 +27,19 @@
  * All chains of a direction are done at once by sweeps over the node ids (a
  * chain of direction +o visits i, i+o, i+2o, ...; it ends where rf is 0), so
  * every sweep reads arrays in order, and the second sweep of one direction
- * shares its pass with the first sweep of the next (fused_pass).  The residuals of the four directions and
- * the terminal capacities are copied into dense arrays first (one pass over the
- * arcs) and written back at the end (one more): a sweep then reads 24-32 bytes
- * per node instead of the node record and a cache line of arcs.
+ * shares its pass with the first sweep of the next (fused_pass).  The
+ * residuals of the four directions and the terminal capacities are copied into
+ * dense arrays first (one pass over the arcs) and written back at the end (one
+ * more): a sweep then reads 24-32 bytes per node instead of the node record and
+ * a cache line of arcs.
  *
  * Exactness: only for graphs whose capacities are all integers (g->all_int):
  * the sweeps' sums and minima are then exact in doubles.  Graphs with an
  * infinite capacity on a chain arc or a t-link are left alone (BK decides
  * those).  Temporary memory: 6 doubles per node (48 bytes; the chain arcs
- * themselves are kept in the node records' search-tree fields) through the graph's counting allocator; when it is not
- * available the pre-flow is skipped (the solve does not need it).
+ * themselves are kept in the node records' search-tree fields), through the
+ * graph's counting allocator; when it is not available the pre-flow is skipped
+ * (the solve does not need it).
  *
  * When (GCUT_PREFLOW_AUTO): node-contiguous graphs of >= 4096 nodes with at most
  * 4.5 arcs per node (the shapes AUTO gives to BK) whose data terms are weak:
@@ -247,10 +249,10 @@ int gcut__preflow_chains(gcut_graph *g, int force)
     if (buf == NULL) return 0;
     tc = buf;
     ab = buf + n;
-    for (k = 0; k < nd; k++) {
-        d[k].o = k == 0 ? 1 : W;
-        d[k].rf = buf + (size_t)(2 + 2 * k) * (size_t)n;
-        d[k].rb = d[k].rf + n;
+    for (k = 0; k < 2; k++) { /* both entries set: d[1] is unused when nd == 1 */
+        d[k].o = k == 0 ? 1 : (W > 1 ? W : 1);
+        d[k].rf = k < nd ? buf + (size_t)(2 + 2 * k) * (size_t)n : NULL;
+        d[k].rb = k < nd ? d[k].rf + n : NULL;
     }
     /* copy in, one pass over the arcs in order: the chain arcs (into the node
      * records), their residuals, and the residuals of their sisters, which lie in
