@@ -68,7 +68,7 @@
 
 #define PRE_MIN_NODES 4096
 #define PRE_SAMPLE 4096
-#define PRE_WEAK 0.05          /* |t-link| / sum of arc residuals: "weak data" below */
+#define PRE_WEAK 0.05          /* |t-link| / residual of its edges, both ways: weak below */
 #define PRE_MAX_ARCS_PER_NODE 4.5
 
 /* the residuals of one direction pair (+o, -o) */

@@ -174,26 +174,20 @@ static void chain_case(void)
 {
     model md;
     rng r;
+    gcut_graph *g;
+    double f;
     int k;
     rng_seed(&r, 5);
     model_init(&md, 10);
     md.cs[0] = 7;
     md.ct[9] = 5;
     for (k = 0; k + 1 < 10; k++) add_medge(&md, k, k + 1, 6, 0);
-    solve_both(&md, &r, "chain", 5, 1);
-    model_free(&md);
-    model_init(&md, 10);
-    md.cs[0] = 7;
-    md.ct[9] = 5;
-    for (k = 0; k + 1 < 10; k++) add_medge(&md, k, k + 1, 6, 0);
-    {
-        gcut_graph *g = build(&md, GCUT_PREFLOW_CHAINS, 1);
-        double f;
-        CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK && f == 5, "chain flow %g", f);
-        CHECK(g->pre_flow == 5 && g->n_aug == 0, "chain: pre-flow %g, %ld augmentations", g->pre_flow,
-              g->n_aug);
-        gcut_graph_free(g);
-    }
+    g = build(&md, GCUT_PREFLOW_CHAINS, 1);
+    CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK && f == 5, "chain flow %g", f);
+    CHECK(g->pre_flow == 5 && g->n_aug == 0, "chain: pre-flow %g, %ld augmentations", g->pre_flow,
+          g->n_aug);
+    gcut_graph_free(g);
+    solve_both(&md, &r, "chain", 5, 1); /* changes md's capacities: last */
     model_free(&md);
 }
 
