@@ -73,10 +73,10 @@ $(LIB_SO): $(CORE_OBJ) $(OPT_OBJ) libgc/gcut.map
 	ln -sf libgcut.so.$(VERSION) $(BUILD)/lib/$(LIB_SONAME)
 	ln -sf libgcut.so.$(VERSION) $(LIB_LINK)
 
-$(BUILD)/gcut.pc: libgc/gcut.pc.in
-	@mkdir -p $(@D)
-	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' \
-	    -e 's|@LIBS_PRIVATE@|$(OPT_LIBS)|g' $< > $@
+# the pkg-config file names PREFIX, so it is written by each install (a file
+# in build/ would keep the prefix of the first one)
+GCUT_PC_SED = sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' \
+	    -e 's|@LIBS_PRIVATE@|$(OPT_LIBS)|g' libgc/gcut.pc.in
 
 .PHONY: all lib test demo deps check-c89 check-sanitize install clean
 lib: $(LIB_A) $(LIB_SO)
@@ -116,14 +116,14 @@ check-c89:
 check-sanitize: deps
 	@$(MAKE) --no-print-directory -k $(SANITIZE_TARGETS) && echo "check-sanitize: all passed"
 
-install: all $(BUILD)/gcut.pc $(INSTALL_TARGETS)
+install: all $(INSTALL_TARGETS)
 	install -d $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
 	install -m 644 $(LIB_A) $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(LIB_SO) $(DESTDIR)$(PREFIX)/lib/
 	ln -sf libgcut.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/$(LIB_SONAME)
 	ln -sf libgcut.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/libgcut.so
 	install -m 644 libgc/include/gcut*.h $(DESTDIR)$(PREFIX)/include/
-	install -m 644 $(BUILD)/gcut.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/gcut.pc
+	$(GCUT_PC_SED) > $(DESTDIR)$(PREFIX)/lib/pkgconfig/gcut.pc
 	for b in $(wildcard $(BUILD)/bin/gcut $(BUILD)/bin/gcut-stream); do install -m 755 $$b $(DESTDIR)$(PREFIX)/bin/; done
 
 clean:

@@ -734,13 +734,17 @@ GCUT_API gcut_status gcut_spec_set_param_str(gcut_spec *s, const char *name, con
         }
     }
     if (pa->type == GCUT_SPEC_P_BOOL) {
-        if (strcmp(value, "true") == 0 || strcmp(value, "on") == 0) return gcut_spec_set_param(s, name, 1);
-        if (strcmp(value, "false") == 0 || strcmp(value, "off") == 0) return gcut_spec_set_param(s, name, 0);
+        if (strcmp(value, "true") == 0 || strcmp(value, "on") == 0 || strcmp(value, "yes") == 0)
+            return gcut_spec_set_param(s, name, 1);
+        if (strcmp(value, "false") == 0 || strcmp(value, "off") == 0 || strcmp(value, "no") == 0)
+            return gcut_spec_set_param(s, name, 0);
     }
     v = strtod(value, &end);
     if (end == value || *end != '\0') {
         char b[400];
-        gcut__format(b, sizeof b, "parameter '%s': '%s' is not a number", name, value);
+        gcut__format(b, sizeof b, "parameter '%s': '%s' is not %s", name, value,
+                     pa->type == GCUT_SPEC_P_BOOL ? "a boolean (0/1, true/false, on/off, yes/no)"
+                                                  : "a number");
         return gcut__spec_err(s, GCUT_ERANGE, 0, 0, "%s", b);
     }
     return gcut_spec_set_param(s, name, v);
@@ -749,9 +753,13 @@ GCUT_API gcut_status gcut_spec_set_param_str(gcut_spec *s, const char *name, con
 GCUT_API gcut_status gcut_spec_get_param(const gcut_spec *s, const char *name, double *value)
 {
     const sp_param *pa;
-    if (s == NULL || name == NULL || value == NULL) return GCUT_EINVAL;
+    if (s == NULL) return GCUT_EINVAL;
+    /* the handle's message is not part of its observable state: a failed
+     * lookup records it like every other call (the cast writes only errmsg) */
+    if (name == NULL || value == NULL)
+        return gcut__spec_err((gcut_spec *)s, GCUT_EINVAL, 0, 0, "get_param: no name or value pointer");
     pa = find_param(s, name);
-    if (pa == NULL) return GCUT_EINVAL;
+    if (pa == NULL) return gcut__spec_err((gcut_spec *)s, GCUT_EINVAL, 0, 0, "unknown parameter '%s'", name);
     *value = pa->value;
     return GCUT_OK;
 }

@@ -306,9 +306,24 @@ static void test_exact_brute(void)
 static void test_errors(void)
 {
     gcut_spec *s = parse("input ia : rgb\ninput ib : rgb\nparam n : int = 4 in [2, 8]\n"
+                         "param fill : bool = false\n"
                          "labels 0 .. n - 1\ndata = mean(abs(ia - ib)) * label\n");
     img A = mkimg(5, 4, 3), B = mkimg(6, 4, 3), G = mkimg(5, 4, 1);
+    double v = -1;
     if (s == NULL) { CHECK(0, "parse"); return; }
+    /* a failed lookup leaves a message (gcut-stream reports it to its peers) */
+    CHECK(gcut_spec_get_param(s, "lambada", &v) == GCUT_EINVAL && v == -1 &&
+          strstr(gcut_spec_errmsg(s), "unknown parameter 'lambada'") != NULL, "get unknown: %s",
+          gcut_spec_errmsg(s));
+    CHECK(gcut_spec_get_param(s, "n", NULL) == GCUT_EINVAL && strstr(gcut_spec_errmsg(s), "get_param") != NULL,
+          "get NULL: %s", gcut_spec_errmsg(s));
+    CHECK(gcut_spec_set_param_str(s, "fill", "yes") == GCUT_OK && gcut_spec_get_param(s, "fill", &v) == GCUT_OK &&
+          v == 1, "bool yes: %g", v);
+    CHECK(gcut_spec_set_param_str(s, "fill", "no") == GCUT_OK && gcut_spec_get_param(s, "fill", &v) == GCUT_OK &&
+          v == 0, "bool no: %g", v);
+    CHECK(gcut_spec_set_param_str(s, "fill", "maybe") == GCUT_ERANGE &&
+          strstr(gcut_spec_errmsg(s), "'maybe' is not a boolean (0/1, true/false, on/off, yes/no)") != NULL,
+          "bool bad: %s", gcut_spec_errmsg(s));
     CHECK(gcut_spec_set_param(s, "m", 3) == GCUT_EINVAL &&
           strstr(gcut_spec_errmsg(s), "unknown parameter 'm'") != NULL, "unknown param: %s", gcut_spec_errmsg(s));
     CHECK(gcut_spec_set_param(s, "n", 9) == GCUT_ERANGE &&

@@ -6,6 +6,7 @@ behave (strided / reversed / big-endian arrays, infinite capacities, lifecycle)
 keep behaving.  Complements test_errors.py (library messages) and
 test_fuzz_api.py (random call sequences)."""
 import os
+import pathlib
 import subprocess
 import sys
 import warnings
@@ -519,6 +520,14 @@ def test_spec_names_and_sources():
         s.set_run_option("cycle", 1)
     with pytest.raises(gcut.ParseError):
         gcut.Spec("labels 0 .. 1\0garbage")
+    # a missing file is reported as one, not parsed as spec text ("unknown statement" at 1:1)
+    for missing in ("no/such/dir/stereo.gce", "missing.gce", "/no/such/file",
+                    pathlib.Path("no_such.gce")):
+        with pytest.raises(FileNotFoundError, match="no such file"):
+            gcut.Spec(missing)
+    assert gcut.Spec(pathlib.Path(RESTORE)).get_param("levels") == 64
+    with pytest.raises(gcut.ParseError, match="1:1"):     # one-line text is still text
+        gcut.Spec("frobnicate 3")
 
 
 @needs_spec

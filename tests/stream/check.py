@@ -162,6 +162,19 @@ def badcheck(gotdir, expect, n):
     if rest:
         print("unexpected errors: %s" % rest, file=sys.stderr)
         bad += 1
+    # every error names what was wrong (an empty text once came from a lookup
+    # that set no message); the unknown parameter is named
+    errs = [s for s in summ["status"] if s["level"] == 3]
+    for s in errs:
+        t = s["text"].replace(" (message ignored)", "").strip()
+        if not t or t.endswith(":"):
+            print("error status '%s' without a message: %r" % (s["code"], s["text"]), file=sys.stderr)
+            bad += 1
+    unk = [s for s in errs if s["code"] == "param-unknown"]
+    if unk and not all("unknown parameter 'no_such_parameter'" in s["text"] for s in unk):
+        print("param-unknown does not name the parameter: %r" % [s["text"] for s in unk],
+              file=sys.stderr)
+        bad += 1
     ids = sorted(r["frame_id"] for r in summ["results"])
     if ids != list(range(n)):
         print("valid frames: results for %s, expected 0..%d" % (ids, n - 1), file=sys.stderr)

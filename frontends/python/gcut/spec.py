@@ -129,6 +129,18 @@ def _enc(s, what="name"):
     return b
 
 
+def _looks_like_path(source):
+    """A path-like object, or a one-line string naming a file: ending in .gce, or
+    a path with a separator and no white space (spec text has statements
+    separated by white space)."""
+    if isinstance(source, os.PathLike):
+        return True
+    if not isinstance(source, str) or "\n" in source:
+        return False
+    t = source.strip()
+    return t.endswith(".gce") or (("/" in t or os.sep in t) and not any(c.isspace() for c in t))
+
+
 def _diag_error(status, dg):
     src, line, col, msg = _s(dg.source), dg.line, dg.col, _s(dg.msg)
     if line > 0:
@@ -176,6 +188,11 @@ class Spec(Handle):
                             % type(source).__name__)
         is_file = isinstance(source, (str, os.PathLike)) and "\n" not in str(source) \
             and os.path.exists(str(source))
+        if not is_file and _looks_like_path(source):
+            # a missing file is not spec text: say so instead of a parse error at 1:1
+            raise FileNotFoundError(
+                "Spec: no such file: %r (a relative path is taken from the current "
+                "directory; to parse spec text, pass the text itself)" % os.fspath(source))
         if is_file:
             st = fn("gcut_spec_parse_file")(ctypes.byref(h), _enc(os.fspath(source), "Spec: path"), None,
                                             ctypes.byref(dg))
