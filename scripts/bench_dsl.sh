@@ -7,6 +7,7 @@
 # other load on the machine), median of REPS runs; all three results compared value
 # by value.  Target: DSL / C <= 1.25.  Reads the PPM pairs of DATA (default ../shared/data).
 set -euo pipefail
+case "${1:-}" in -h|--help) sed -n '2,/^[^#]/{/^#/s/^# \{0,1\}//p}' "$0"; exit 0;; esac
 cd "$(dirname "$0")/.."
 data=${1:-../shared/data}
 reps=${REPS:-7}

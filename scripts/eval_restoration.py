@@ -22,7 +22,10 @@ import shlex
 import subprocess
 import sys
 
-import cv2
+try:
+    import cv2
+except ImportError:  # reported after argument parsing, so --help works without it
+    cv2 = None
 import numpy as np
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
@@ -119,7 +122,14 @@ def main():
     ap.add_argument("--sigma", type=float, default=25.0)
     ap.add_argument("--flip", type=float, default=0.1)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-pin", action="store_true", help="do not pin to CPU 0")
     args = ap.parse_args()
+    if cv2 is None:
+        sys.exit("%s: needs OpenCV's Python module (cv2) to read and write the images: run "
+                 "scripts/install-deps.sh --bench as root, or pip install opencv-python-headless"
+                 % os.path.basename(sys.argv[0]))
+    if not args.no_pin and hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {0})   # single-core seconds, as the other eval scripts
     data = os.path.abspath(args.data) if args.data else os.path.join(REPO, "..", "shared", "data")
     gcut = os.path.abspath(args.gcut)
     od = os.path.join(os.path.abspath(args.out), "restoration")

@@ -215,8 +215,8 @@ def run_multicam(args, lib):
 
 
 def run_bench(args, lib):
-    """kz2 timing: direct graphs vs energy API, interleaved, pinned to CPU 0."""
-    if hasattr(os, "sched_setaffinity"):
+    """kz2 timing: direct graphs vs energy API, interleaved, pinned to CPU 0 (unless --no-pin)."""
+    if not args.no_pin and hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {0})
     print("load average before: %.2f %.2f %.2f" % os.getloadavg())
     rows = []
@@ -263,6 +263,7 @@ def main():
                     help="kz2: run energies/stereo-kz.gce with its defaults through gcut run (--gcut)")
     ap.add_argument("--gcut", default="build/bin/gcut")
     ap.add_argument("--set", action="append", default=[], help="OPTION=VALUE, e.g. K=20 DATA_POWER=1")
+    ap.add_argument("--no-pin", action="store_true", help="do not pin to CPU 0")
     args = ap.parse_args()
     args.opt = {}
     for kv in args.set:

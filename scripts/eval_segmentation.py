@@ -29,7 +29,10 @@ import subprocess
 import sys
 import time
 
-import cv2
+try:
+    import cv2
+except ImportError:  # reported after argument parsing, so --help works without it
+    cv2 = None
 import numpy as np
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
@@ -141,6 +144,9 @@ def main():
     ap.add_argument("--erosion", type=int, default=31,
                     help="2-D seed erosion ellipse size in px (the issue's protocol: 31)")
     args = ap.parse_args()
+    if cv2 is None:
+        sys.exit("%s: needs OpenCV's Python module (cv2) for its peer: run scripts/install-deps.sh "
+                 "--bench as root, or pip install opencv-python-headless" % os.path.basename(sys.argv[0]))
     data = os.path.abspath(args.data) if args.data else os.path.join(REPO, "..", "shared", "data")
     args.out = os.path.abspath(args.out)
     gcut = os.path.abspath(args.gcut)

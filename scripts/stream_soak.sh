@@ -9,6 +9,7 @@
 #
 #   scripts/stream_soak.sh [N] [RATE] [SIZE] [--warm-start]
 set -u
+case "${1:-}" in -h|--help) sed -n '2,/^[^#]/{/^#/s/^# \{0,1\}//p}' "$0"; exit 0;; esac
 cd "$(dirname "$0")/.."
 N=${1:-10000}
 RATE=${2:-40}

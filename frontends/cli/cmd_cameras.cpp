@@ -52,26 +52,33 @@ int cmd_cameras(const Args &a) {
     long w0 = -1, h0 = -1;
     for (size_t i = 0; i < cs.views.size(); ++i) {
         const CameraView &v = cs.views[i];
-        std::cout << "view=" << i << " image=" << v.image << " P=" << csv(v.P);
+        std::ostringstream line; // printed whole: a failure below leaves no half line on stdout
+        line << "view=" << i << " image=" << v.image << " P=" << csv(v.P);
         if (cs.rectified) {
-            std::cout << " offset=" << fmt_number(v.ox) << "," << fmt_number(v.oy);
+            line << " offset=" << fmt_number(v.ox) << "," << fmt_number(v.oy);
         } else {
             Eigen::Matrix3d K, R;
             Eigen::Vector3d t;
             if (v.has_krt) { K = v.K; R = v.R; t = v.t; }
             else if (!decompose_krt(v.P, &K, &R, &t)) throw Error(file + ": view " + std::to_string(i) + ": cannot decompose P");
-            std::cout << " centre=" << csv(camera_centre(v.P).transpose()) << " K=" << csv(K)
+            line << " centre=" << csv(camera_centre(v.P).transpose()) << " K=" << csv(K)
                       << " R=" << csv(R) << " t=" << csv(t.transpose());
         }
         if (proj) {
             double h;
             Eigen::Vector2d p = project(v.P, X, &h);
-            std::cout << " x=" << fmt_number(p(0)) << " y=" << fmt_number(p(1));
-            if (!cs.rectified) std::cout << " depth=" << fmt_number(view_depth(v, X));
+            line << " x=" << fmt_number(p(0)) << " y=" << fmt_number(p(1));
+            if (!cs.rectified) line << " depth=" << fmt_number(view_depth(v, X));
         }
         if (images) {
-            Array img = read_image(v.path);
-            std::cout << " w=" << img.w << " h=" << img.h << " c=" << img.c;
+            Array img;
+            try {
+                img = read_image(v.path);
+            } catch (const Error &e) {
+                throw Error(file + ": view " + std::to_string(i) + ": image '" + v.image +
+                            "' (read as '" + v.path + "'): " + e.what());
+            }
+            line << " w=" << img.w << " h=" << img.h << " c=" << img.c;
             if (w0 >= 0 && (img.w != w0 || img.h != h0))
                 throw Error(v.path + " is " + std::to_string(img.w) + "x" + std::to_string(img.h) +
                             " but " + cs.views[0].path + " is " + std::to_string(w0) + "x" +
@@ -79,7 +86,7 @@ int cmd_cameras(const Args &a) {
             w0 = img.w;
             h0 = img.h;
         }
-        std::cout << "\n";
+        std::cout << line.str() << "\n";
     }
     std::cout << "views=" << cs.views.size() << " format=" << cs.format
               << " rectified=" << (cs.rectified ? 1 : 0) << " reference=" << cs.reference << "\n";

@@ -42,6 +42,17 @@ int order_code(const std::string &v) {
     throw UsageError("--order: unknown ordering '" + v + "' (auto, none, bfs, amd, metis)");
 }
 
+// the ordering a solve applied (AUTO resolved), as --order spells it
+std::string order_name(int code) {
+    switch (code) {
+    case GCUT_ORDER_NONE: return "none";
+    case GCUT_ORDER_BFS: return "bfs";
+    case GCUT_ORDER_AMD: return "amd";
+    case GCUT_ORDER_METIS: return "metis";
+    default: return std::to_string(code);
+    }
+}
+
 int preflow_code(const std::string &v) {
     if (v == "auto") return GCUT_PREFLOW_AUTO;
     if (v == "none") return GCUT_PREFLOW_NONE;
@@ -163,7 +174,8 @@ int cmd_maxflow(const Args &a) {
               << " memory_bytes=" << gcut_graph_memory_used(g.get());
     if (use_opt || info.order_used != GCUT_ORDER_NONE || info.threads_used > 1)
         std::cout << " order_seconds=" << fmt_seconds(info.order_seconds)
-                  << " order_used=" << info.order_used << " threads_used=" << info.threads_used
+                  << " order_used=" << order_name(info.order_used)
+                  << " threads_used=" << info.threads_used
                   << " extra_bytes=" << fmt_number(info.extra_bytes);
     std::cout << "\n";
     return 0;

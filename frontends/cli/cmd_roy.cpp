@@ -32,6 +32,7 @@ const char *const ROY_USAGE =
     "                [--depths N] [--near Z --far Z | --box X0 Y0 Z0 X1 Y1 Z1]\n"
     "                [--steps inverse|depth] [--disparities N] [--scale S]\n"
     "                [--smoothness K] [--labels OUT] [--vis OUT.png] [--ply OUT.ply]\n"
+    "                [--ply-min V]\n"
     "  Roy-Cox stereo over the matching space of the reference view, any geometry.\n"
     "  Projective sets: N depths between --near and --far (or the depth range of the\n"
     "  --box corners in the reference view), uniform in inverse depth (default) or\n"
@@ -42,7 +43,8 @@ const char *const ROY_USAGE =
     "  --smoothness K (default: 0.2 x the mean gap between the smallest and the\n"
     "  N/4-th smallest cost of a pixel).  --ply writes the points of the depth map\n"
     "  (pixels brighter than --ply-min, default 10) with their colours.\n"
-    "  Last line: energy=<E> seconds=<total> cost_seconds= optimize_seconds= ...\n";
+    "  Last line: energy=<E> seconds=<total> read_seconds= cost_seconds=\n"
+    "  optimize_seconds= write_seconds= width= height= labels= views= ...\n";
 
 namespace {
 

@@ -39,6 +39,7 @@ const char *const USAGE =
     "  cameras FILE [--project X Y Z]        parse a camera set, print its geometry\n"
     "  help [COMMAND]                         this text, or a command's usage\n"
     "  --version                              gcut and libgcut versions\n"
+    "Main options only: `gcut help COMMAND` lists all of a command's options.\n"
     "Exit status: 0 success, 1 failure (message on stderr), 2 bad command line.\n";
 
 struct Cmd {

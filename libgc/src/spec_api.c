@@ -8,6 +8,7 @@
 #include <math.h>
 #include "spec_internal.h"
 
+static sp_param *find_param(const gcut_spec *s, const char *name);
 static void drop_built(gcut_spec *s);
 
 /* ---- smooth term: classification and the optimizer's condition ---------------- */
@@ -657,9 +658,16 @@ GCUT_API gcut_status gcut_spec_describe(const gcut_spec *s, char *buf, size_t si
     sb_put(&sb, "model %s", s->model == MODEL_BINARY ? "binary" : s->model == MODEL_LABELING ? "labeling" :
            s->model == MODEL_KZ ? "kz" : s->model == MODEL_MULTICAM ? "multicam" : "roy");
     if (SPEC_MULTIVIEW(s)) {
-        if (s->labval) sb_put(&sb, ", %d disparities (%g .. %g)", s->L, s->labval[0], s->labval[s->L - 1]);
+        /* model roy with near/far: calibrated cameras, labels are depth planes (spec_views.c) */
+        int calibrated = s->model == MODEL_ROY && find_param(s, "near") != NULL;
+        if (s->labval)
+            sb_put(&sb, ", %d %s (%g .. %g)", s->L,
+                   calibrated ? "depth labels, uniform in inverse depth from near to far" : "disparities",
+                   s->labval[0], s->labval[s->L - 1]);
         sb_put(&sb, ", %s\n", s->model == MODEL_KZ ? "algorithm II (gcut_scene_kz2)" :
                s->model == MODEL_MULTICAM ? "algorithm I (gcut_scene_multicam)" :
+               calibrated ? "exact, calibrated cameras (variance costs over the reference view's "
+                            "matching space + gcut_roy_solve)" :
                "exact (gcut_roy_cost_rectified + gcut_roy_solve)");
         if (needed) *needed = sb.len + 1;
         if (size > 0) buf[sb.len < size ? sb.len : size - 1] = '\0';

@@ -166,8 +166,24 @@ static int site_ctx(int ctx)
 static int input_operand(comp *C, const gcut__sx *e, int *img)
 {
     int i;
-    if (e->kind != SX_NAME || (i = find_input(C->s, e->name)) < 0)
-        return cerr(C, e, GCUT_EPARSE, "an input name is expected here%s", "");
+    if (e->kind != SX_NAME || (i = find_input(C->s, e->name)) < 0) {
+        /* name the culprit and the inputs there are (a typo is the usual cause) */
+        char b[400], names[240];
+        size_t at = 0;
+        int k;
+        names[0] = '\0';
+        for (k = 0; k < C->s->n_in && at + 4 < sizeof names; k++) {
+            gcut__format(names + at, sizeof names - at, "%s'%s'", k ? ", " : "", C->s->in[k].name);
+            at += strlen(names + at);
+        }
+        if (e->kind == SX_NAME)
+            gcut__format(b, sizeof b, "'%s' is not an input (inputs: %s)", e->name,
+                         C->s->n_in ? names : "none declared");
+        else
+            gcut__format(b, sizeof b, "an input name is expected here (inputs: %s)",
+                         C->s->n_in ? names : "none declared");
+        return cerr(C, e, GCUT_EPARSE, "%s", b);
+    }
     if (C->s->in[i].kind == GCUT_SPEC_IN_CAMERAS)
         return cerr(C, e, GCUT_EUNSUPPORTED,
                     "camera set '%s' cannot be sampled in an expression (multi-view models use it)",

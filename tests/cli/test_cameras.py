@@ -115,6 +115,26 @@ def test_rectified_offsets(gcut, tmp_path):
         assert np.isclose(float(v["x"]), x + ox * s) and np.isclose(float(v["y"]), y + oy * s)
 
 
+def test_images_missing_or_mismatched(gcut, tmp_path):
+    """--images: a view whose image cannot be read names the view, the image as written
+    and the path it was read from; stdout holds whole lines only (none half printed)."""
+    from PIL import Image
+    sub = tmp_path / "set"
+    sub.mkdir()
+    Image.fromarray(np.zeros((6, 8), np.uint8)).save(sub / "a.png")
+    f = sub / "c.txt"
+    f.write_text("gcut-cameras 1\nview a.png offset 0 0\nview b.png offset 1 0\n")
+    r = gcut("cameras", f, "--images")
+    assert r.rc == 1
+    assert "view 1: image 'b.png' (read as '%s')" % (sub / "b.png") in r.err, r.err
+    assert r.out.endswith("\n") and all(l.startswith("view=0 ") for l in r.out.splitlines()), r.out
+    assert "w=8 h=6" in r.out
+    Image.fromarray(np.zeros((6, 9), np.uint8)).save(sub / "b.png")
+    r = gcut("cameras", f, "--images")
+    assert r.rc == 1 and "9x6" in r.err and "8x6" in r.err, r.err
+    assert all(l.startswith("view=0 ") for l in r.out.splitlines()), r.out
+
+
 def test_temple_ring(gcut):
     f = os.path.join(DATA, "multiview", "templeSparseRing", "templeSR_par.txt")
     if not os.path.exists(f):

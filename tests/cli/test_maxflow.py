@@ -252,8 +252,12 @@ def test_order_and_threads(gcut, tmp_path, args):
     want = max_flow(g, s, t)
     assert float(r.last["flow"]) == want
     assert cut_capacity(g, read_cut(tmp_path / "c")) == want
-    if args != ["--order", "none"]:
-        assert float(r.last["order_seconds"]) >= 0 and "threads_used" in r.last
+    assert float(r.last["order_seconds"]) >= 0 and int(r.last["threads_used"]) >= 1
+    assert int(r.last["extra_bytes"]) >= 0
+    if args[0] == "--order" and args[1] != "auto":
+        assert r.last["order_used"] == args[1]      # named as --order spells it
+    else:
+        assert r.last["order_used"] in ("none", "bfs")
 
 
 def test_version_and_help(gcut):
