@@ -204,3 +204,29 @@ def test_gco_class_like_gco():
     (e1, l1), (e2, l2) = res
     assert l1.dtype == l2.dtype and l1.shape == l2.shape
     assert e2 <= 1.2 * e1
+
+
+@pytest.mark.parametrize("n_iter", [0, -2, -5, 1, 2, -1])
+@pytest.mark.parametrize("alg", ["expansion", "swap"])
+def test_iteration_counts_as_gco(n_iter, alg):
+    """gco's n_iter: -1 until convergence, k > 0 at most k cycles, 0 and any other
+    negative value no cycle (the starting labels, all 0, come back).  gcut took 0
+    as 'until convergence'.  With fixed cycle counts the expansion labels are
+    gco's own (same moves, same order, same ties)."""
+    U, P, cv, ch, dr, dl = problem(4)
+    got = gg.cut_grid_graph(U, P, cv, ch, dr, dl, n_iter=n_iter, algorithm=alg)
+    ref = gco.cut_grid_graph(U, P, cv, ch, dr, dl, n_iter=n_iter, algorithm=alg)
+    if n_iter == 0 or n_iter < -1:
+        assert (got == 0).all() and (ref == 0).all()
+    else:
+        assert not (got == 0).all()        # the problem is not solved by label 0
+    if alg == "expansion" and n_iter != -1:
+        assert (got == ref).all()
+    g = gg.GCO()
+    g.create_general_graph(6, 2)
+    g.set_data_cost(np.array([[5, 0]] * 6, np.int32))
+    g.set_all_neighbors(np.arange(5), np.arange(1, 6), np.ones(5, np.int32))
+    g.set_smooth_cost((1 - np.eye(2)).astype(np.int32))
+    e = g.expansion(n_iter) if alg == "expansion" else g.swap(n_iter)
+    moved = not (n_iter == 0 or n_iter < -1)
+    assert e == (0 if moved else 30) and (g.get_labels() == (1 if moved else 0)).all()

@@ -397,3 +397,35 @@ def test_add_grid_edges_all_or_nothing():
     with pytest.raises(gcut.RangeError):
         g.add_grid_edges(np.array([[0, 1], [2, 99]]), 1.0)
     assert g.get_edge_count() == 0
+
+
+def test_pymaxflow_spellings_and_counts():
+    """What a PyMaxflow user's code relies on, found by a differential review:
+    add_edges with ids of any shape (flattened, capacities broadcast to them);
+    `from ...maxflow.fastmin import`; max_cycles <= 0 runs no cycle (None: until
+    convergence); an unknown node id is also a RuntimeError."""
+    g = gcut_maxflow.Graph[float]()
+    g.add_nodes(3)
+    g.add_edges(np.array([[0, 1]]), np.array([[1, 2]]), np.array([[2.0, 3.0]]), np.ones((1, 2)))
+    g.add_tedge(0, 5, 0)
+    g.add_tedge(2, 0, 5)
+    assert g.maxflow() == 2.0
+    with pytest.raises(RuntimeError):
+        g.add_edge(0, 7, 1, 1)
+    with pytest.raises(IndexError):
+        g.add_tedge(-1, 1, 1)
+    from gcut.compat.maxflow.fastmin import aexpansion_grid, abswap_grid
+    assert gcut_maxflow.fastmin.aexpansion_grid is aexpansion_grid
+    rng = np.random.default_rng(3)
+    unary = rng.random((4, 5, 3))
+    binary = 1 - np.eye(3)
+    start = np.argmin(unary, axis=-1)
+    for fn in (aexpansion_grid, abswap_grid):
+        for c in (0, -1):
+            assert (fn(unary, binary, max_cycles=c) == start).all()
+        lab = fn(unary, binary)
+        assert gcut_maxflow.energy_of_grid_labeling(unary, binary, lab) < \
+            gcut_maxflow.energy_of_grid_labeling(unary, binary, start)
+        if maxflow is not None:
+            for c in (0, -1):
+                assert (getattr(maxflow.fastmin, fn.__name__)(unary, binary, max_cycles=c) == start).all()

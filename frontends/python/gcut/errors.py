@@ -73,8 +73,10 @@ def lookup(table, name, what, noun="name"):
         raise UnknownName("%s: unknown %s %r (one of %s)" % (what, noun, name, names))
 
 
-class RangeError(GcutError, IndexError):
-    """GCUT_ERANGE: a node / variable / site / label id out of range."""
+class RangeError(GcutError, IndexError, RuntimeError):
+    """GCUT_ERANGE: a node / variable / site / label id out of range.  Also a
+    RuntimeError, which is what PyMaxflow raises for an unknown node id (so
+    `except RuntimeError` keeps working after switching to gcut.compat.maxflow)."""
     status = ERANGE
 
 

@@ -181,13 +181,13 @@ class Graph(Handle):
         except ValueError:
             raise ValueError("add_edges: i (shape %r) and j (shape %r) do not broadcast together"
                              % (i.shape, j.shape))
-        n = i.size
-        i = as_index(i, "add_edges: i")
-        j = as_index(j, "add_edges: j")
-        cap = np.ascontiguousarray(broadcast(as_real(capacity, "add_edges: capacity"), (n,),
-                                             "add_edges: capacity"))
-        rev = np.ascontiguousarray(broadcast(as_real(rev_capacity, "add_edges: rev_capacity"), (n,),
-                                             "add_edges: rev_capacity"))
+        shape = i.shape     # ids of any shape (PyMaxflow flattens them); capacities broadcast to it
+        i = np.ascontiguousarray(as_index(i, "add_edges: i")).ravel()
+        j = np.ascontiguousarray(as_index(j, "add_edges: j")).ravel()
+        cap = np.ascontiguousarray(broadcast(as_real(capacity, "add_edges: capacity"), shape,
+                                             "add_edges: capacity")).ravel()
+        rev = np.ascontiguousarray(broadcast(as_real(rev_capacity, "add_edges: rev_capacity"), shape,
+                                             "add_edges: rev_capacity")).ravel()
         self._add_edges_raw(i, j, cap, rev)
 
     def _add_edges_raw(self, i, j, cap, rev):

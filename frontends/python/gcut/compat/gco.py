@@ -19,7 +19,9 @@ both minimise the same integer energy:
   sizes of the weight arrays are checked (as gco: flattened row-major);
 * pairwise_cost must be square, symmetric and n_labels wide (same errors as gco);
 * algorithm == 'expansion' runs alpha-expansion, anything else alpha-beta swap;
-  n_iter = -1 runs to convergence, else at most n_iter cycles; labels start at 0
+  n_iter = -1 runs to convergence, n_iter > 0 at most n_iter cycles, and 0 or any
+  other negative value none (the labels are returned as they start, as gco does);
+  labels start at 0
   and are visited in order 0..L-1 (gco's default).
 
 Differences, on purpose:
@@ -222,9 +224,19 @@ def _set_smooth(m, V):
     m.set_smooth_table(Vd)
 
 
+def _cycles(n_iter):
+    """gco's iteration count: -1 (or None) until convergence, k > 0 at most k
+    cycles, 0 and other negative values no cycle at all (returns 0 then)."""
+    if n_iter is None or n_iter == -1:
+        return None
+    return int(n_iter) if n_iter > 0 else 0
+
+
 def _run(m, n_iter, algorithm):
     opt = "expansion" if algorithm == "expansion" else "swap"
-    m.optimize(opt, max_cycles=(None if n_iter is None or n_iter < 0 else int(n_iter)), seed=0)
+    cycles = _cycles(n_iter)
+    if cycles != 0:
+        m.optimize(opt, max_cycles=cycles, seed=0)
     return m.get_labels()
 
 
@@ -315,9 +327,12 @@ class GCO(object):
     def _optimize(self, alg, niters):
         m = self._mrf()
         try:
-            e = m.optimize(alg, max_cycles=None if niters is None or niters < 0 else int(niters),
-                           seed=0)
-            self._labels = m.get_labels()
+            cycles = _cycles(niters)
+            if cycles == 0:       # gco: no iteration, the energy of the current labels
+                e = m.energy()
+            else:
+                e = m.optimize(alg, max_cycles=cycles, seed=0)
+                self._labels = m.get_labels()
         finally:
             m.close()
         return self._convert_energy_back(int(round(e)))

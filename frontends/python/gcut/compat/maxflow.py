@@ -9,12 +9,27 @@
     seg = g.get_grid_segments(nodeids)
 
 Graph[int] truncates capacities to integers (as PyMaxflow's GraphInt) and
-returns an int flow.  Differences: negative or NaN edge capacities and unknown
-node ids raise gcut exceptions; get_edge_count counts
-arcs (two per edge) as PyMaxflow does, gcut.Graph counts edges (PyMaxflow accepts negative capacities silently);
-get_nx_graph and copy are not provided; periodic grids are supported.
-fastmin.aexpansion_grid / abswap_grid run libgcut's multi-label optimizers.
+returns an int flow; get_edge_count counts arcs (two per edge) as PyMaxflow does
+(gcut.Graph counts edges).  Differences, on purpose:
+* negative or NaN edge capacities raise gcut.InvalidArgument (PyMaxflow accepts
+  them silently and solves something else); Graph[int] capacities from 2^53 on
+  raise OverflowError (no longer exact in the library's doubles);
+* unknown node ids raise gcut.RangeError, an IndexError and a RuntimeError (what
+  PyMaxflow raises);
+* get_segment / get_grid_segments before maxflow() raise gcut.MisuseError (a
+  RuntimeError; PyMaxflow answers 0 there);
+* node ids are the library's index type (int32 unless built with INDEX64);
+* fastmin.aexpansion_grid rejects a binary term that is not a metric with
+  gcut.NotRegularError (an expansion move would not be a graph cut), and grids of
+  more than 3 dimensions;
+* get_nx_graph and copy are not provided.
+fastmin.aexpansion_grid / abswap_grid (also as `from gcut.compat.maxflow.fastmin
+import ...`) run libgcut's multi-label optimizers; max_cycles None runs to
+convergence, max_cycles <= 0 runs no cycle (the labels come back as they start).
 """
+
+import sys as _sys
+import types as _types
 
 import numpy as np
 
@@ -115,6 +130,8 @@ def _grid_move(unary, binary, max_cycles, labels, optimizer):
                         % type(labels).__name__)
     elif labels.shape != shape:
         raise ValueError("labels has shape %r, the grid %r" % (labels.shape, shape))
+    if max_cycles is not None and max_cycles <= 0:
+        return labels          # PyMaxflow: no cycle for max_cycles <= 0 (None: until convergence)
     dims = tuple(reversed(shape)) if shape else (1,)
     m = MRF(int(np.prod(shape)), int(L))
     try:
@@ -140,10 +157,14 @@ def abswap_grid(unary, binary, max_cycles=None, labels=None):
     return _grid_move(unary, binary, max_cycles, labels, "swap")
 
 
-class fastmin(object):     # `maxflow.fastmin.aexpansion_grid` spelling
-    aexpansion_grid = staticmethod(aexpansion_grid)
-    abswap_grid = staticmethod(abswap_grid)
-    energy_of_grid_labeling = staticmethod(energy_of_grid_labeling)
+# PyMaxflow's submodule, under both spellings: `maxflow.fastmin.aexpansion_grid` and
+# `from gcut.compat.maxflow.fastmin import aexpansion_grid` (a module registered
+# under its dotted name imports like a package's submodule)
+fastmin = _types.ModuleType(__name__ + ".fastmin", "PyMaxflow's fastmin on libgcut's optimizers.")
+fastmin.aexpansion_grid = aexpansion_grid
+fastmin.abswap_grid = abswap_grid
+fastmin.energy_of_grid_labeling = energy_of_grid_labeling
+_sys.modules[fastmin.__name__] = fastmin
 
 
 __all__ += ["aexpansion_grid", "abswap_grid", "energy_of_grid_labeling", "fastmin"]
