@@ -204,6 +204,11 @@ def raise_for(status, errmsg_fn=None, handle=None, prefix=""):
             msg = raw.decode("utf-8", "replace")
     if not msg:
         msg = strerror(status)
+    # the library's messages usually start with the call's name already
+    # ("add_edge(0, 1): capacity -2 ..."): no second copy of it in front
+    name = prefix.split("(")[0].split(":")[0].strip()
+    if name and msg.startswith(name):
+        prefix = ""
     raise error_for_status(status, prefix + msg)
 
 
