@@ -47,8 +47,13 @@ gcut_status gcut_scene_create(gcut_scene **out, int nviews, int width, int heigh
     s->imin = (float **)gcut__alloc(&s->mem, sizeof(float *) * (size_t)nviews);
     s->imax = (float **)gcut__alloc(&s->mem, sizeof(float *) * (size_t)nviews);
     s->off = (double *)gcut__alloc(&s->mem, sizeof(double) * (size_t)nviews);
+    /* every slot NULL before any failure can reach gcut_scene_free */
+    for (v = 0; v < nviews; v++) {
+        if (s->img) s->img[v] = NULL;
+        if (s->imin) s->imin[v] = NULL;
+        if (s->imax) s->imax[v] = NULL;
+    }
     if (!s->img || !s->imin || !s->imax || !s->off) goto oom;
-    for (v = 0; v < nviews; v++) { s->img[v] = NULL; s->imin[v] = s->imax[v] = NULL; }
     nf = nb * sizeof(float);
     for (v = 0; v < nviews; v++) {
         s->off[v] = offsets[v];

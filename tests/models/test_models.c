@@ -800,11 +800,73 @@ static void test_bad(void)
     CHECK(strlen(gcut_scene_errmsg(NULL)) > 0, "errmsg NULL");
 }
 
+/* Allocation failure: the k-th allocation of create + a kz2 run fails, for
+ * every k: the status is "out of memory" (or the run completes), nothing leaks,
+ * and the scene frees cleanly.  A failure inside gcut_scene_create once freed
+ * image slots that were never set (found by an adversarial API review). */
+static long oom_left, oom_live;
+static void *oom_alloc(void *ud, size_t n)
+{
+    void *p;
+    (void)ud;
+    if (oom_left-- == 0) return NULL;
+    p = malloc(n ? n : 1);
+    if (p) oom_live++;
+    return p;
+}
+static void *oom_realloc(void *ud, void *p, size_t o, size_t n)
+{
+    void *q;
+    (void)ud; (void)o;
+    if (oom_left-- == 0) return NULL;
+    q = realloc(p, n ? n : 1);
+    if (q && !p) oom_live++;
+    return q;
+}
+static void oom_free(void *ud, void *p, size_t n)
+{
+    (void)ud; (void)n;
+    if (p) { oom_live--; free(p); }
+}
+
+static void test_scene_oom(void)
+{
+    gcut_allocator al;
+    unsigned char img[2][4 * 3 * 3];
+    const unsigned char *im[2];
+    double off[2] = {0, -1};
+    int disp[12], k, done = 0, oom = 0, i;
+    al.alloc = oom_alloc; al.realloc = oom_realloc; al.free = oom_free; al.ud = NULL;
+    for (i = 0; i < 36; i++) { img[0][i] = (unsigned char)(i * 37 % 251); img[1][i] = (unsigned char)(i * 53 % 241); }
+    im[0] = img[0]; im[1] = img[1];
+    for (k = 0; k < 400 && !done; k++) {
+        gcut_scene *s = NULL;
+        gcut_status st;
+        oom_left = k;
+        oom_live = 0;
+        st = gcut_scene_create(&s, 2, 4, 3, 3, im, off, 3, &al);
+        if (st == GCUT_OK) {
+            st = gcut_scene_kz2(s, disp, NULL, NULL);
+            CHECK(st == GCUT_OK || st == GCUT_ENOMEM, "oom k=%d: kz2 status %d (%s)", k, (int)st,
+                  gcut_scene_errmsg(s));
+            if (st == GCUT_OK) done = 1;
+            else oom++;
+            gcut_scene_free(s);
+        } else {
+            CHECK(st == GCUT_ENOMEM && s == NULL, "oom k=%d: create status %d", k, (int)st);
+            oom++;
+        }
+        CHECK(oom_live == 0, "oom k=%d: %ld blocks leaked", k, oom_live);
+    }
+    CHECK(done && oom > 5, "oom loop: %d failures, completed %d", oom, done);
+}
+
 int main(int argc, char **argv)
 {
     int n = argc > 1 ? atoi(argv[1]) : 150;
     rs = argc > 2 ? strtoul(argv[2], NULL, 10) : 12345;
     test_bad();
+    test_scene_oom();
     test_costs();
     test_kz2_moves(n);
     test_mc_moves(n);
