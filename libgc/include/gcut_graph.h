@@ -182,7 +182,8 @@ GCUT_API gcut_status gcut_graph_mark_node(gcut_graph *g, gcut_index i);
  * solve keeps the flow already pushed (only the search trees are rebuilt).
  * GCUT_EINFINITE if an infinite-capacity path joins source and sink (detected
  * when it is found; the graph stays usable), GCUT_ENOMEM/GCUT_ELIMIT for the
- * solver's buffers (graph unchanged). */
+ * solver's buffers (graph unchanged), GCUT_EOVERFLOW if finite real capacities
+ * near DBL_MAX made the flow value infinite (the cut is still valid). */
 GCUT_API gcut_status gcut_graph_maxflow(gcut_graph *g, int flags, double *flow);
 
 /* Side of node i in the minimum cut found by the last maxflow: GCUT_SOURCE or

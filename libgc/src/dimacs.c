@@ -453,6 +453,10 @@ gcut_status gcut_dimacs_write_cut(const gcut_graph *g, const char *path)
     if (g->dimacs_n == 0)
         return gcut__fail(gm->errmsg, GCUT_EMISUSE,
                           "dimacs_write_cut: the graph was not read from DIMACS");
+    if (g->cut_stale)
+        return gcut__fail(gm->errmsg, GCUT_EMISUSE,
+                          "dimacs_write_cut: the last maxflow failed (infinite path): no cut until "
+                          "a maxflow succeeds");
     if (!g->ever_solved)
         return gcut__fail(gm->errmsg, GCUT_EMISUSE, "dimacs_write_cut: no maxflow has run");
     if (g->n_nodes != g->dimacs_n - 2)

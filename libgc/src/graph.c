@@ -837,7 +837,7 @@ static gcut_status grid_edges(gcut_graph *g, const char *what, gcut_index first,
 
     if (g == NULL) return GCUT_EINVAL;
     if (flags & ~GCUT_GRID_SKIP_ZERO)
-        return gcut__fail(g->errmsg, GCUT_EINVAL, "%s: unknown flags 0x%u", what,
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "%s: unknown flags %u", what,
                           (unsigned)flags);
     skip = (flags & GCUT_GRID_SKIP_ZERO) != 0;
     if (ndim < 1 || ndim > 3)
@@ -868,8 +868,10 @@ static gcut_status grid_edges(gcut_graph *g, const char *what, gcut_index first,
                               what, k,
                               (scale != NULL && !(scale[k] >= 0)) ? scale[k] : rscale[k]);
     }
+    /* an empty axis: no edges (and the product of the others may not fit:
+     * 65536 x 65536 x 0); otherwise nd <= n_nodes, so n fits in gcut_index */
+    if (nd == 0 || n_offsets == 0) return GCUT_OK;
     n = sh[0] * sh[1] * sh[2];
-    if (n == 0 || n_offsets == 0) return GCUT_OK;
     if (gcut__mul_size((size_t)n, (size_t)n_offsets, &kn) != 0)
         return gcut__fail(g->errmsg, GCUT_EOVERFLOW, "%s: %d x %ld capacities overflow size_t",
                           what, n_offsets, (long)n);
@@ -1271,7 +1273,7 @@ gcut_status gcut__graph_maxflow_serial(gcut_graph *g, int flags, double *flow)
     int algorithm;
     if (g == NULL) return GCUT_EINVAL;
     if (flags & ~GCUT_REUSE_TREES)
-        return gcut__fail(g->errmsg, GCUT_EINVAL, "maxflow: unknown flags 0x%u",
+        return gcut__fail(g->errmsg, GCUT_EINVAL, "maxflow: unknown flags %u",
                           (unsigned)flags);
     if (g->inf_flow)
         return gcut__fail(g->errmsg, GCUT_EINFINITE,
@@ -1330,6 +1332,11 @@ gcut_status gcut__graph_solved_as(gcut_graph *g, gcut_status st)
     if (g == NULL) return st;
     if (st == GCUT_OK) g->cut_stale = 0;
     else if (st == GCUT_EINFINITE) g->cut_stale = 1;
+    if (st == GCUT_OK && !(g->flow - g->flow == 0)) /* +-inf or NaN from finite capacities */
+        return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
+                          "maxflow: the flow value %g left the range of doubles (finite "
+                          "capacities near 1.8e308 summed past it); the cut is still valid",
+                          g->flow);
     return st;
 }
 
@@ -1353,12 +1360,12 @@ gcut_status gcut_graph_get_segments(const gcut_graph *g, unsigned char *out, siz
     if (n != (size_t)g->n_nodes)
         return gcut__fail(gm->errmsg, GCUT_EINVAL, "get_segments: n = %lu but the graph has %ld nodes",
                           (unsigned long)n, (long)g->n_nodes);
-    if (!g->ever_solved)
-        return gcut__fail(gm->errmsg, GCUT_EMISUSE, "get_segments: no maxflow has run");
     if (g->cut_stale)
         return gcut__fail(gm->errmsg, GCUT_EMISUSE,
                           "get_segments: the last maxflow failed (infinite path): no cut until "
                           "a maxflow succeeds");
+    if (!g->ever_solved)
+        return gcut__fail(gm->errmsg, GCUT_EMISUSE, "get_segments: no maxflow has run");
     for (i = 0; i < g->n_nodes; i++) {
         const gcut__node *p = &g->nodes[i];
         out[i] = (unsigned char)((p->parent != NONE && p->is_sink) ? GCUT_SINK : GCUT_SOURCE);

@@ -227,9 +227,9 @@ static int next(parser *P)
             if (strchr("()[],:=+-*/%^<>!", c) != NULL && c != 0) op = c;
         }
         if (op == 0) {
-            char buf[8];
+            char buf[32];
             if (c >= 33 && c < 127) gcut__format(buf, sizeof buf, "character '%c'", c);
-            else gcut__format(buf, sizeof buf, "byte %d", c);
+            else gcut__format(buf, sizeof buf, "byte %d (not ASCII text)", (int)(unsigned char)c);
             return perr(P, t->line, t->col, GCUT_EPARSE, "unexpected %s", buf);
         }
         advance(P);

@@ -14,7 +14,10 @@
  *     leaks;
  *   - reset, memory_used vs estimate_bytes, options, edge flows, segments.
  */
+#include <float.h>
 #include <math.h>
+#include <stdio.h>
+#include <string.h>
 #include "testutil.h"
 #include "graph_internal.h"
 
@@ -95,7 +98,7 @@ static void bad_input(void)
     EXPECT(gcut_graph_get_option(g, 99, &v), GCUT_EINVAL, "get_option: unknown option 99");
     EXPECT(gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, GCUT_ALGO_BK), GCUT_OK, NULL);
     CHECK(gcut_graph_get_option(g, GCUT_OPT_ALGORITHM, &v) == GCUT_OK && v == GCUT_ALGO_BK, "algorithm stored");
-    EXPECT(gcut_graph_maxflow(g, 8, &flow), GCUT_EINVAL, "maxflow: unknown flags 0x8");
+    EXPECT(gcut_graph_maxflow(g, 8, &flow), GCUT_EINVAL, "maxflow: unknown flags 8");
     /* a loop is a no-op */
     EXPECT(gcut_graph_add_edge(g, 3, 3, 1, 1, &id), GCUT_OK, NULL);
     CHECK(id == -1 && gcut_graph_edge_count(g) == 0, "loop");
@@ -384,8 +387,70 @@ static void memory(void)
     CHECK(ca.live_bytes == 0, "leak");
 }
 
+/* Found by an adversarial API review: each of these returned the wrong status
+ * or had undefined behaviour. */
+static void review_cases(void)
+{
+    gcut_graph *g = NULL;
+    double flow = 0, c = 1;
+    int off[3] = {1, 0, 0};
+    gcut_index shape[3] = {65536, 65536, 0};
+    const char *dimacs = "p max 4 3\nn 1 s\nn 4 t\na 1 2 5\na 2 3 1\na 3 4 5\n";
+    char path[64];
+    FILE *f;
+    int k;
+    /* an empty axis with a huge product of the others: no edges, no signed overflow (UBSan) */
+    CHECK(gcut_graph_create(&g, 4, 0, NULL) == GCUT_OK, "create");
+    gcut_graph_add_nodes(g, 4, NULL);
+    EXPECT(gcut_graph_add_grid_edges(g, 0, 3, shape, 1, off, &c, NULL, 0), GCUT_OK, NULL);
+    CHECK(gcut_graph_edge_count(g) == 0, "empty grid added edges");
+    /* finite capacities near DBL_MAX whose sum is infinite: not OK */
+    gcut_graph_add_tweights(g, 0, 0.5, 0);
+    gcut_graph_add_tweights(g, 0, DBL_MAX, DBL_MAX);
+    gcut_graph_add_tweights(g, 1, DBL_MAX, DBL_MAX);
+    CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_EOVERFLOW &&
+          strstr(gcut_graph_errmsg(g), "left the range of doubles") != NULL,
+          "infinite flow from finite capacities: %s", gcut_graph_errmsg(g));
+    gcut_graph_free(g);
+    /* a re-solve that fails with an infinite path: the cut is not written */
+    g = NULL;
+    CHECK(gcut_dimacs_parse(&g, dimacs, strlen(dimacs), "review", NULL, NULL, 0) == GCUT_OK, "parse");
+    if (g == NULL) return;
+    CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK && flow == 1, "first solve %g", flow);
+    gcut_graph_add_tweights(g, 0, GCUT_INF, 0);
+    gcut_graph_add_tweights(g, 1, 0, GCUT_INF);
+    gcut_graph_set_edge_capacity(g, 0, GCUT_INF, 0);
+    CHECK(gcut_graph_maxflow(g, GCUT_REUSE_TREES, &flow) == GCUT_EINFINITE, "infinite re-solve");
+    for (k = 0; k < 2; k++) {
+        gcut__format(path, sizeof path, "test_graph_api_cut_%d.txt", k);
+        CHECK(gcut_dimacs_write_cut(g, path) == GCUT_EMISUSE &&
+              strstr(gcut_graph_errmsg(g), "last maxflow failed") != NULL,
+              "write_cut after a failed solve: %s", gcut_graph_errmsg(g));
+        f = fopen(path, "r");
+        CHECK(f == NULL, "a cut file was written after a failed solve");
+        if (f) { fclose(f); remove(path); }
+    }
+    gcut_graph_free(g);
+    /* a first solve that fails: get_segments names the failure, not 'no maxflow has run' */
+    g = NULL;
+    CHECK(gcut_graph_create(&g, 2, 1, NULL) == GCUT_OK, "create 2");
+    gcut_graph_add_nodes(g, 2, NULL);
+    gcut_graph_add_tweights(g, 0, GCUT_INF, 0);
+    gcut_graph_add_tweights(g, 1, 0, GCUT_INF);
+    gcut_graph_add_edge(g, 0, 1, GCUT_INF, 0, NULL);
+    CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_EINFINITE, "infinite first solve");
+    {
+        unsigned char seg[2];
+        CHECK(gcut_graph_get_segments(g, seg, 2) == GCUT_EMISUSE &&
+              strstr(gcut_graph_errmsg(g), "last maxflow failed") != NULL,
+              "segments after a failed first solve: %s", gcut_graph_errmsg(g));
+    }
+    gcut_graph_free(g);
+}
+
 int main(void)
 {
+    review_cases();
     bad_input();
     infinite();
     exactness();
