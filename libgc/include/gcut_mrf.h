@@ -83,7 +83,10 @@ typedef struct gcut_mrf gcut_mrf;
  * (never higher than before the move).  label: the expansion label alpha; for a
  * swap, alpha * n_labels + beta; -1 for the exact optimizer (called once).
  * Returning non-zero cancels: gcut_mrf_optimize returns GCUT_ECANCELLED and keeps
- * the current labeling (the best so far; readable by gcut_mrf_get_labels). */
+ * the current labeling (the best so far; readable by gcut_mrf_get_labels).
+ * The callback may read the MRF or spec it reports on (labels, energy, stats)
+ * but not change it: every setter, optimize and run called from inside it
+ * returns GCUT_EMISUSE; freeing the handle there is undefined. */
 typedef int (*gcut_progress_fn)(void *ud, int cycle, int label, double energy);
 
 /* Typical use (a 2-D image of W x H pixels, L labels, Potts smoothness):

@@ -14,6 +14,16 @@
 
 /* ---- handle ---------------------------------------------------------------- */
 
+/* A progress callback may read the MRF (labels, energy, statistics) but not
+ * change it or start another run: the moves in progress hold pointers into it. */
+static gcut_status refuse_running(gcut_mrf *m, const char *what)
+{
+    return gcut__fail(m->err, GCUT_EMISUSE,
+                      "%s: not allowed from the progress callback of a running gcut_mrf_optimize "
+                      "(read the labels or the energy there; change the MRF after it returns)",
+                      what);
+}
+
 gcut_status gcut_mrf_create(gcut_mrf **out, gcut_index n_sites, int n_labels,
                             const gcut_allocator *a)
 {
@@ -83,6 +93,8 @@ gcut_status gcut_mrf_set_option(gcut_mrf *m, int option, double value)
 {
     if (m == NULL)
         return GCUT_EINVAL;
+    if (m->running)
+        return refuse_running(m, "gcut_mrf_set_option");
     if (value != value)
         return gcut__fail(m->err, GCUT_EINVAL, "gcut_mrf_set_option: value is NaN");
     switch (option) {
@@ -150,6 +162,8 @@ gcut_status gcut_mrf_set_data_costs(gcut_mrf *m, const double *d, size_t n)
     gcut_status st;
     if (m == NULL)
         return GCUT_EINVAL;
+    if (m->running)
+        return refuse_running(m, "gcut_mrf_set_data_costs");
     want = (size_t)m->n * (size_t)m->L;
     if (d == NULL || n != want)
         return gcut__fail(m->err, GCUT_EINVAL,
@@ -171,6 +185,8 @@ gcut_status gcut_mrf_set_data_costs_f(gcut_mrf *m, const float *d, size_t n)
     gcut_status st;
     if (m == NULL)
         return GCUT_EINVAL;
+    if (m->running)
+        return refuse_running(m, "gcut_mrf_set_data_costs_f");
     want = (size_t)m->n * (size_t)m->L;
     if (d == NULL || n != want)
         return gcut__fail(m->err, GCUT_EINVAL,
@@ -195,6 +211,8 @@ gcut_status gcut_mrf_set_smooth(gcut_mrf *m, int kind, double p0, double p1)
 {
     if (m == NULL)
         return GCUT_EINVAL;
+    if (m->running)
+        return refuse_running(m, "gcut_mrf_set_smooth");
     if (kind != GCUT_V_POTTS && kind != GCUT_V_LINEAR && kind != GCUT_V_QUADRATIC)
         return gcut__fail(m->err, GCUT_EINVAL,
                           "gcut_mrf_set_smooth: kind %d is not GCUT_V_POTTS, GCUT_V_LINEAR or "
@@ -217,6 +235,8 @@ gcut_status gcut_mrf_set_smooth_table(gcut_mrf *m, int kind, const double *v, si
     double *t;
     if (m == NULL)
         return GCUT_EINVAL;
+    if (m->running)
+        return refuse_running(m, "gcut_mrf_set_smooth_table");
     if (kind != GCUT_V_TABLE && kind != GCUT_V_CONVEX)
         return gcut__fail(m->err, GCUT_EINVAL,
                           "gcut_mrf_set_smooth_table: kind %d is not GCUT_V_TABLE or GCUT_V_CONVEX",
@@ -322,6 +342,8 @@ gcut_status gcut_mrf_add_neighbors(gcut_mrf *m, size_t n, const gcut_index *s1,
     gcut_status st;
     if (m == NULL)
         return GCUT_EINVAL;
+    if (m->running)
+        return refuse_running(m, "gcut_mrf_add_neighbors");
     if (n == 0)
         return GCUT_OK;
     if (s1 == NULL || s2 == NULL)
@@ -389,6 +411,8 @@ gcut_status gcut_mrf_set_grid(gcut_mrf *m, const gcut_index dims[3], int connect
     gcut_status st;
     if (m == NULL)
         return GCUT_EINVAL;
+    if (m->running)
+        return refuse_running(m, "gcut_mrf_set_grid");
     if (dims == NULL)
         return gcut__fail(m->err, GCUT_EINVAL, "gcut_mrf_set_grid: NULL dims");
     W = dims[0];
@@ -499,6 +523,8 @@ gcut_status gcut_mrf_set_labels(gcut_mrf *m, const int *labels, size_t n)
     size_t k;
     if (m == NULL)
         return GCUT_EINVAL;
+    if (m->running)
+        return refuse_running(m, "gcut_mrf_set_labels");
     if (labels == NULL || n != (size_t)m->n)
         return gcut__fail(m->err, GCUT_EINVAL, "gcut_mrf_set_labels: need %lu labels, got %lu",
                           (unsigned long)m->n, (unsigned long)n);
@@ -527,6 +553,8 @@ gcut_status gcut_mrf_set_progress(gcut_mrf *m, gcut_progress_fn fn, void *ud)
 {
     if (m == NULL)
         return GCUT_EINVAL;
+    if (m->running)
+        return refuse_running(m, "gcut_mrf_set_progress");
     m->cb = fn;
     m->cb_ud = ud;
     return GCUT_OK;
@@ -679,6 +707,8 @@ gcut_status gcut_mrf_optimize(gcut_mrf *m, int optimizer, double *energy)
     double t0;
     if (m == NULL)
         return GCUT_EINVAL;
+    if (m->running)
+        return refuse_running(m, "gcut_mrf_optimize");
     if (optimizer != GCUT_OPT_EXPANSION && optimizer != GCUT_OPT_SWAP &&
         optimizer != GCUT_OPT_EXACT)
         return gcut__fail(m->err, GCUT_EINVAL,
@@ -705,10 +735,12 @@ gcut_status gcut_mrf_optimize(gcut_mrf *m, int optimizer, double *energy)
     m->st_cycles = m->st_moves = m->st_trunc = m->st_mfsec = 0;
     m->st_skipped = m->st_folds = m->st_seconds = 0;
     t0 = gcut__seconds();
+    m->running = 1;
     if (optimizer == GCUT_OPT_EXACT)
         st = gcut__mrf_exact(m);
     else
         st = gcut__mrf_moves(m, optimizer == GCUT_OPT_SWAP);
+    m->running = 0;
     m->st_energy = gcut__mrf_energy_of(m, m->f);
     m->st_seconds = gcut__seconds() - t0;
     if (energy != NULL)

@@ -48,6 +48,7 @@ struct gcut_mrf {
     double recycle_limit; /* GCUT_MRF_RECYCLE_LIMIT */
     gcut_progress_fn cb;
     void *cb_ud;
+    int running; /* inside gcut_mrf_optimize: the progress callback may only read */
 
     /* statistics of the last optimize */
     double st_cycles, st_moves, st_trunc, st_mfsec, st_energy, st_skipped, st_folds,

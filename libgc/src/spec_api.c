@@ -700,11 +700,22 @@ static sp_param *find_param(const gcut_spec *s, const char *name)
     return NULL;
 }
 
+/* A progress callback may read the spec (labels, outputs of the last run,
+ * parameters) but not change it or start another run: the run in progress holds
+ * pointers into its costs, weights and images. */
+static gcut_status refuse_running(gcut_spec *s, const char *what)
+{
+    return gcut__spec_err(s, GCUT_EMISUSE, 0, 0,
+                          "%s: not allowed from the progress callback of a running gcut_spec_run "
+                          "(change the spec after it returns)", what);
+}
+
 GCUT_API gcut_status gcut_spec_set_param(gcut_spec *s, const char *name, double value)
 {
     sp_param *pa;
     gcut_status st;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_set_param");
     if (name == NULL) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "set_param: no name");
     pa = find_param(s, name);
     if (pa == NULL) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "unknown parameter '%s'", name);
@@ -723,6 +734,7 @@ GCUT_API gcut_status gcut_spec_set_param_str(gcut_spec *s, const char *name, con
     double v;
     char *end;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_set_param_str");
     if (name == NULL || value == NULL) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "set_param: no name or value");
     pa = find_param(s, name);
     if (pa == NULL) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "unknown parameter '%s'", name);
@@ -775,6 +787,7 @@ GCUT_API gcut_status gcut_spec_get_param(const gcut_spec *s, const char *name, d
 GCUT_API gcut_status gcut_spec_check(gcut_spec *s)
 {
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_check");
     return check_values(s, 1);
 }
 
@@ -786,6 +799,7 @@ GCUT_API gcut_status gcut_spec_bind(gcut_spec *s, const char *name, const gcut_a
     size_t n, k;
     float *d;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_bind");
     if (name == NULL || a == NULL) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "bind: no name or array");
     for (i = 0; i < s->n_in; i++) if (strcmp(s->in[i].name, name) == 0) { in = &s->in[i]; break; }
     if (in == NULL) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "unknown input '%s'", name);
@@ -845,6 +859,7 @@ GCUT_API gcut_status gcut_spec_bind_view(gcut_spec *s, const char *name, int vie
     int i;
     gcut_status st;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_bind_view");
     if (name == NULL || image == NULL) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "bind_view: no name or image");
     for (i = 0; i < s->n_in; i++) if (strcmp(s->in[i].name, name) == 0) break;
     if (i == s->n_in) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "unknown input '%s'", name);
@@ -859,6 +874,7 @@ GCUT_API gcut_status gcut_spec_bind_view(gcut_spec *s, const char *name, int vie
 GCUT_API gcut_status gcut_spec_set_progress(gcut_spec *s, gcut_progress_fn fn, void *ud)
 {
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_set_progress");
     s->progress = fn; s->progress_ud = ud;
     return GCUT_OK;
 }
@@ -871,6 +887,7 @@ GCUT_API gcut_status gcut_spec_build(gcut_spec *s)
     size_t n;
     double t0;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_build");
     t0 = gcut__seconds();
     drop_built(s);
     if (SPEC_MULTIVIEW(s)) {
@@ -968,6 +985,7 @@ GCUT_API gcut_status gcut_spec_run(gcut_spec *s, double *energy)
     double t0;
     size_t n_start;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_run");
     /* the start labeling is used by this run only, whatever its outcome */
     start = s->start; n_start = s->n_start;
     s->start = NULL; s->n_start = 0;
@@ -987,7 +1005,9 @@ GCUT_API gcut_status gcut_spec_run(gcut_spec *s, double *energy)
     labels = (int *)gcut__alloc(&s->mem, s->n_sites * sizeof(int));
     if (labels == NULL) { st = gcut__spec_err(s, GCUT_ENOMEM, 0, 0, "out of memory (labels)"); goto out; }
     t0 = gcut__seconds();
+    s->running = 1;
     st = gcut__spec_optimize_ex(s, labels, start);
+    s->running = 0;
     s->t_opt = gcut__seconds() - t0;
     if (st != GCUT_OK && st != GCUT_ECANCELLED) {
         gcut__free(&s->mem, labels, s->n_sites * sizeof(int));
@@ -1028,6 +1048,7 @@ GCUT_API gcut_status gcut_spec_set_labels(gcut_spec *s, const int *labels, size_
     int i, L = GCUT_SPEC_MAX_LABELS;
     int *copy;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_set_labels");
     if (labels == NULL) {
         gcut__free(&s->mem, s->start, s->n_start * sizeof(int));
         s->start = NULL; s->n_start = 0;
@@ -1074,6 +1095,7 @@ GCUT_API gcut_status gcut_spec_set_run_option(gcut_spec *s, int option, double v
     double lo, hi;
     int integer = 1;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_set_run_option");
     switch (option) {
     case GCUT_SPEC_RUN_CYCLES: case GCUT_SPEC_RUN_WARM_CYCLES: lo = -1; hi = 1e6; break;
     case GCUT_SPEC_RUN_MAX_MOVES: lo = 0; hi = 2147483647.0; break;

@@ -130,6 +130,7 @@ struct gcut_spec {
     int has_result;
     double energy, t_build, t_opt, cycles;
     gcut_progress_fn progress; void *progress_ud;
+    int running;               /* inside gcut_spec_run: the callback may only read */
     int par_limit;             /* CTX_PARAM: params [0, par_limit) visible */
 
     /* warm start and run options (gcut_spec_set_labels, gcut_spec_get_labels,

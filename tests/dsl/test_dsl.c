@@ -411,6 +411,57 @@ static void test_oom(void)
     free(I.v); free(S.v);
 }
 
+/* A progress callback that tries to change the spec it reports on gets
+ * GCUT_EMISUSE from every setter and from run/build (the run holds pointers
+ * into the costs and the bound images), and the run finishes unaffected. */
+typedef struct { gcut_spec *s; const img *I; int calls, refused; } reent;
+
+static int reenter(void *ud, int cycle, int label, double e)
+{
+    reent *r = (reent *)ud;
+    gcut_array a;
+    int lab[12] = {0};
+    double en;
+    (void)cycle; (void)label; (void)e;
+    r->calls++;
+    a.w = r->I->W; a.h = r->I->H; a.d = 1; a.c = 1; a.data = r->I->v;
+    r->refused += gcut_spec_bind(r->s, "im", &a) == GCUT_EMISUSE;
+    r->refused += gcut_spec_set_param(r->s, "lam", 2) == GCUT_EMISUSE;
+    r->refused += gcut_spec_set_param_str(r->s, "lam", "2") == GCUT_EMISUSE;
+    r->refused += gcut_spec_build(r->s) == GCUT_EMISUSE;
+    r->refused += gcut_spec_run(r->s, &en) == GCUT_EMISUSE;
+    r->refused += gcut_spec_set_labels(r->s, lab, 12) == GCUT_EMISUSE;
+    r->refused += gcut_spec_set_run_option(r->s, GCUT_SPEC_RUN_CYCLES, 1) == GCUT_EMISUSE;
+    r->refused += gcut_spec_set_progress(r->s, NULL, NULL) == GCUT_EMISUSE;
+    return 0;
+}
+
+static void test_callback_reentry(void)
+{
+    const char *spec =
+        "input im : gray\nparam lam : real = 1\nlabels 0..3\n"
+        "data = abs(im - label * 80) * lam\nsmooth = 30 * (a != b)\noutput d = label\n";
+    gcut_spec *s = parse(spec);
+    img I = mkimg(4, 3, 1);
+    reent r;
+    double e, e2;
+    gcut_status st;
+    if (s == NULL) { CHECK(0, "parse"); free(I.v); return; }
+    bind(s, "im", &I);
+    memset(&r, 0, sizeof r); r.s = s; r.I = &I;
+    gcut_spec_set_progress(s, reenter, &r);
+    st = gcut_spec_run(s, &e);
+    CHECK(st == GCUT_OK && r.calls > 0 && r.refused == 8 * r.calls,
+          "changing the spec from its progress callback is refused (st=%d calls=%d refused=%d: %s)",
+          st, r.calls, r.refused, gcut_spec_errmsg(s));
+    /* afterwards everything is allowed again and gives the same result */
+    CHECK(gcut_spec_set_progress(s, NULL, NULL) == GCUT_OK, "set_progress after the run");
+    st = gcut_spec_run(s, &e2);
+    CHECK(st == GCUT_OK && e2 == e, "re-run after the refused calls (%g vs %g)", e2, e);
+    gcut_spec_free(s);
+    free(I.v);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1) rs = (unsigned)atoi(argv[1]);
@@ -420,6 +471,7 @@ int main(int argc, char **argv)
     test_errors();
     test_binary_brute();
     test_exact_brute();
+    test_callback_reentry();
     test_oom();
     if (fails) { printf("test_dsl: %d failure(s)\n", fails); return 1; }
     printf("test_dsl: all passed\n");

@@ -861,6 +861,61 @@ static void test_grid_oracle(void)
           "move optimal vs gcut_energy, %d runs, %d moves, %d bad", runs, moves, bad);
 }
 
+/* A progress callback that tries to change the MRF it is reporting on gets
+ * GCUT_EMISUSE (the running moves hold pointers into the edge and cost arrays;
+ * growing them there was a use-after-free) and the run finishes normally. */
+typedef struct reent { gcut_mrf *m; int calls, refused, first_st; } reent;
+
+static int reenter(void *ud, int cycle, int label, double e)
+{
+    reent *r = (reent *)ud;
+    gcut_index s1 = 0, s2 = 1, dims[3] = {2, 2, 1};
+    double w = 1, d[64 * 4];
+    int f[64];
+    gcut_status st[7];
+    int k;
+    (void)cycle; (void)label; (void)e;
+    r->calls++;
+    memset(d, 0, sizeof d);
+    memset(f, 0, sizeof f);
+    st[0] = gcut_mrf_add_neighbors(r->m, 1, &s1, &s2, &w);
+    st[1] = gcut_mrf_set_grid(r->m, dims, 4, NULL, 0);
+    st[2] = gcut_mrf_set_data_costs(r->m, d, 7 * 4);
+    st[3] = gcut_mrf_set_labels(r->m, f, 7);
+    st[4] = gcut_mrf_set_smooth(r->m, GCUT_V_POTTS, 1, 0);
+    st[5] = gcut_mrf_optimize(r->m, GCUT_OPT_EXPANSION, NULL);
+    st[6] = gcut_mrf_set_option(r->m, GCUT_MRF_MAX_CYCLES, 1);
+    for (k = 0; k < 7; k++)
+        if (st[k] == GCUT_EMISUSE) r->refused++;
+    r->first_st = st[0];
+    /* reading stays allowed */
+    if (gcut_mrf_get_labels(r->m, f, 7) != GCUT_OK) r->refused = -1000;
+    return 0;
+}
+
+static void test_callback_reentry(void)
+{
+    prob P; gcut_mrf *m; reent r; double e; gcut_status st; int f[16];
+    int a, b;
+    random_graph(&P, 7, 4, 17);
+    for (a = 0; a < 4; a++) for (b = 0; b < 4; b++) P.V[a * 4 + b] = a != b ? 3 : 0;
+    m = make(&P, GCUT_V_TABLE);
+    memset(&r, 0, sizeof r); r.m = m;
+    gcut_mrf_set_progress(m, reenter, &r);
+    st = gcut_mrf_optimize(m, GCUT_OPT_EXPANSION, &e);
+    gcut_mrf_get_labels(m, f, 7);
+    CHECK(st == GCUT_OK && r.calls > 0 && r.refused == 7 * r.calls && r.first_st == GCUT_EMISUSE,
+          "changing the MRF from its progress callback is refused (st=%d calls=%d refused=%d)",
+          st, r.calls, r.refused);
+    CHECK(fabs(e - energy(&P, f)) < 1e-9, "run unaffected by the refused calls (%g vs %g)", e,
+          energy(&P, f));
+    /* after the run the MRF is changeable again */
+    gcut_mrf_set_progress(m, NULL, NULL);
+    st = gcut_mrf_set_smooth(m, GCUT_V_POTTS, 1, 0);
+    CHECK(st == GCUT_OK, "set_smooth after the run (st=%d: %s)", st, gcut_mrf_errmsg(m));
+    gcut_mrf_free(m);
+}
+
 int main(void)
 {
     test_exact();
@@ -870,6 +925,7 @@ int main(void)
     test_checks();
     test_fallback();
     test_cancel_warm_seed();
+    test_callback_reentry();
     test_order();
     test_grid();
     test_grid_oracle();
