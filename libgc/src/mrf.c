@@ -623,7 +623,38 @@ static double tol_of(double a, double b)
     return 1e-12 * (s > 1 ? s : 1);
 }
 
-/* Every expansion move regular: V(b,c) + V(a,a) <= V(b,a) + V(a,c). */
+static gcut_status not_metric(gcut_mrf *m, int a, int b, int c, double lhs, double rhs)
+{
+    if (gcut__mrf_V(m, a, a) == 0)
+        return gcut__fail(m->err, GCUT_ENOTREGULAR,
+                          "smooth costs must be a metric for expansion: "
+                          "V(%d,%d)=%g > V(%d,%d)+V(%d,%d)=%g (use swap, or "
+                          "GCUT_MRF_FALLBACK = GCUT_FALLBACK_TRUNCATE)",
+                          b, c, lhs, b, a, a, c, rhs);
+    return gcut__fail(m->err, GCUT_ENOTREGULAR,
+                      "smooth costs must be a metric for expansion: "
+                      "V(%d,%d)+V(%d,%d)=%g > V(%d,%d)+V(%d,%d)=%g (use swap, or "
+                      "GCUT_MRF_FALLBACK = GCUT_FALLBACK_TRUNCATE)",
+                      b, c, a, a, lhs, b, a, a, c, rhs);
+}
+
+/* V(a,b) depends only on a - b (a table can be so too: checked in O(L^2)). */
+static int difference_only(const gcut_mrf *m)
+{
+    int a, b, L = m->L;
+    if (m->vkind == GCUT_V_QUADRATIC || m->vkind == GCUT_V_CONVEX)
+        return 1;
+    for (a = 1; a < L; a++)
+        for (b = 1; b < L; b++)
+            if (gcut__mrf_V(m, a, b) != gcut__mrf_V(m, a - 1, b - 1))
+                return 0;
+    return 1;
+}
+
+/* Every expansion move regular: V(b,c) + V(a,a) <= V(b,a) + V(a,c)  (BVZ 2001).
+ * In general O(L^3).  When V(a,b) = h(a - b) it reads, with x = b - a and
+ * y = a - c, h(x + y) + h(0) <= h(x) + h(y) over the (x, y) some label triple
+ * realises: O(L^2) (L = 2000 took 29 s with the triple loop). */
 gcut_status gcut__mrf_check_metric(gcut_mrf *m)
 {
     int a, b, c, L = m->L;
@@ -631,6 +662,27 @@ gcut_status gcut__mrf_check_metric(gcut_mrf *m)
         return GCUT_OK; /* p0 >= 0 */
     if (m->vkind == GCUT_V_LINEAR)
         return GCUT_OK; /* min(|a-b|, T) * p0 is a metric for p0 >= 0 (T < 0: none) */
+    if (difference_only(m)) {
+        int x, y;
+        for (x = -(L - 1); x <= L - 1; x++)
+            for (y = -(L - 1); y <= L - 1; y++) {
+                /* a with a, a + x, a - y all in 0..L-1 */
+                int lo = 0, hi = L - 1;
+                double lhs, rhs;
+                if (-x > lo) lo = -x;
+                if (y > lo) lo = y;
+                if (L - 1 - x < hi) hi = L - 1 - x;
+                if (L - 1 + y < hi) hi = L - 1 + y;
+                if (lo > hi)
+                    continue;
+                a = lo; b = a + x; c = a - y;
+                lhs = gcut__mrf_V(m, b, c) + gcut__mrf_V(m, a, a);
+                rhs = gcut__mrf_V(m, b, a) + gcut__mrf_V(m, a, c);
+                if (lhs > rhs + tol_of(lhs, rhs))
+                    return not_metric(m, a, b, c, lhs, rhs);
+            }
+        return GCUT_OK;
+    }
     for (a = 0; a < L; a++) {
         double vaa = gcut__mrf_V(m, a, a);
         for (b = 0; b < L; b++) {
@@ -638,19 +690,8 @@ gcut_status gcut__mrf_check_metric(gcut_mrf *m)
             for (c = 0; c < L; c++) {
                 double lhs = gcut__mrf_V(m, b, c) + vaa;
                 double rhs = vba + gcut__mrf_V(m, a, c);
-                if (lhs > rhs + tol_of(lhs, rhs)) {
-                    if (vaa == 0)
-                        return gcut__fail(m->err, GCUT_ENOTREGULAR,
-                                          "smooth costs must be a metric for expansion: "
-                                          "V(%d,%d)=%g > V(%d,%d)+V(%d,%d)=%g (use swap, or "
-                                          "GCUT_MRF_FALLBACK = GCUT_FALLBACK_TRUNCATE)",
-                                          b, c, lhs, b, a, a, c, rhs);
-                    return gcut__fail(m->err, GCUT_ENOTREGULAR,
-                                      "smooth costs must be a metric for expansion: "
-                                      "V(%d,%d)+V(%d,%d)=%g > V(%d,%d)+V(%d,%d)=%g (use swap, or "
-                                      "GCUT_MRF_FALLBACK = GCUT_FALLBACK_TRUNCATE)",
-                                      b, c, a, a, lhs, b, a, a, c, rhs);
-                }
+                if (lhs > rhs + tol_of(lhs, rhs))
+                    return not_metric(m, a, b, c, lhs, rhs);
             }
         }
     }

@@ -183,9 +183,19 @@ gcut_status gcut__mrf_exact(gcut_mrf *m)
         }
     }
 
-    if ((st = gcut__mrf_graph(m, nodes, (gcut_index)(n * Lm1 + m->m * (linear ? Lm1 : nz)))) !=
-        GCUT_OK)
-        goto done;
+    {
+        /* arcs: a column edge per layer plus the pair edges (Ishikawa 2003) */
+        double arcs = (double)n * (double)Lm1 + (double)m->m * (double)(linear ? Lm1 : nz);
+        if (arcs > (double)GCUT_INDEX_MAX) {
+            st = gcut__fail(m->err, GCUT_EOVERFLOW,
+                            "exact optimizer: the layered graph needs %.0f edges, more than the "
+                            "edge index holds (%.0f; build with INDEX64=1, or use expansion/swap)",
+                            arcs, (double)GCUT_INDEX_MAX);
+            goto done;
+        }
+        if ((st = gcut__mrf_graph(m, nodes, (gcut_index)arcs)) != GCUT_OK)
+            goto done;
+    }
     if ((st = gcut_graph_add_nodes(m->g, nodes, NULL)) != GCUT_OK) {
         st = gcut__fail(m->err, st, "exact optimizer: %s", gcut_graph_errmsg(m->g));
         goto done;

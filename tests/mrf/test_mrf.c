@@ -916,6 +916,80 @@ static void test_callback_reentry(void)
     gcut_mrf_free(m);
 }
 
+/* The expansion metric check (O(L^2) for costs of a - b, O(L^3) otherwise)
+ * against the definition checked here over all label triples, on random
+ * translation-invariant tables, convex tables, quadratics and general tables. */
+static int metric_brute(int L, const double *V)
+{
+    int a, b, c;
+    for (a = 0; a < L; a++) for (b = 0; b < L; b++) for (c = 0; c < L; c++)
+        if (V[b * L + c] + V[a * L + a] > V[b * L + a] + V[a * L + c] + 1e-9) return 0;
+    return 1;
+}
+
+static void test_metric_check(void)
+{
+    int trial, agree = 0, yes = 0, no = 0;
+    for (trial = 0; trial < 3000; trial++) {
+        int L = 2 + rint_(6), kind = trial % 4, a, b, want;
+        double V[64], h[16], g[8], d[8 * 2] = {0}, e, p0 = 0, p1 = 0;
+        gcut_mrf *m = NULL;
+        gcut_index s1 = 0, s2 = 1;
+        gcut_status st;
+        for (a = 0; a < 2 * L; a++) h[a] = rint_(9) - (rint_(5) == 0 ? 3 : 0);
+        h[L - 1] = rint_(3) == 0 ? 0 : h[L - 1];          /* h(0) sometimes 0 */
+        for (a = 0; a < L; a++) g[a] = h[L - 1 + a];
+        if (kind == 2) { p0 = rint_(4); p1 = rint_(3) == 0 ? -1 : rint_(20); }
+        for (a = 0; a < L; a++)
+            for (b = 0; b < L; b++) {
+                int dd = a > b ? a - b : b - a;
+                double q = (double)dd * dd;
+                V[a * L + b] = kind == 0 ? h[a - b + L - 1]                  /* h(a - b) table   */
+                             : kind == 1 ? g[dd]                              /* convex kind      */
+                             : kind == 2 ? (p1 >= 0 && q > p1 ? p1 : q) * p0  /* quadratic kind   */
+                             : (a == b ? rint_(2) : 1 + rint_(6));            /* general table    */
+            }
+        want = metric_brute(L, V);
+        gcut_mrf_create(&m, 2, L, NULL);
+        gcut_mrf_set_data_costs(m, d, (size_t)2 * L);
+        gcut_mrf_add_neighbors(m, 1, &s1, &s2, NULL);
+        if (kind == 1) gcut_mrf_set_smooth_table(m, GCUT_V_CONVEX, g, (size_t)L);
+        else if (kind == 2) gcut_mrf_set_smooth(m, GCUT_V_QUADRATIC, p0, p1);
+        else gcut_mrf_set_smooth_table(m, GCUT_V_TABLE, V, (size_t)L * L);
+        st = gcut_mrf_optimize(m, GCUT_OPT_EXPANSION, &e);
+        if ((st == GCUT_OK) == want && (st == GCUT_OK || st == GCUT_ENOTREGULAR)) agree++;
+        else CHECK(0, "metric check kind %d L %d: st=%d, brute force says %s (%s)", kind, L, st,
+                   want ? "metric" : "not metric", gcut_mrf_errmsg(m));
+        if (want) yes++; else no++;
+        gcut_mrf_free(m);
+    }
+    CHECK(agree == 3000 && yes > 300 && no > 300, "metric check == brute force (%d of 3000; %d metric, %d not)",
+          agree, yes, no);
+}
+
+/* An exact layered graph with more edges than a 32-bit index holds is refused
+ * as an overflow naming the count (the hint was cast to int first, so it
+ * failed as "invalid argument"). 40 x 30 sites, 1000 labels, untruncated
+ * quadratic: about 2330 pairs x 10^6 layer pairs = 2.3e9 edges. */
+static void test_exact_edge_overflow(void)
+{
+    gcut_mrf *m = NULL;
+    gcut_index dims[3] = {40, 30, 1};
+    double *d, e;
+    gcut_status st;
+    if (gcut_index_bits() != 32) return;
+    d = (double *)calloc((size_t)1200 * 1000, sizeof(double));
+    gcut_mrf_create(&m, 1200, 1000, NULL);
+    gcut_mrf_set_data_costs(m, d, (size_t)1200 * 1000);
+    gcut_mrf_set_grid(m, dims, 4, NULL, 0);
+    gcut_mrf_set_smooth(m, GCUT_V_QUADRATIC, 1, -1);
+    st = gcut_mrf_optimize(m, GCUT_OPT_EXACT, &e);
+    CHECK(st == GCUT_EOVERFLOW && strstr(gcut_mrf_errmsg(m), "edges") != NULL,
+          "exact graph past the edge index (st=%d: %s)", st, gcut_mrf_errmsg(m));
+    gcut_mrf_free(m);
+    free(d);
+}
+
 int main(void)
 {
     test_exact();
@@ -923,6 +997,8 @@ int main(void)
     test_moves(1);
     test_oracle();
     test_checks();
+    test_metric_check();
+    test_exact_edge_overflow();
     test_fallback();
     test_cancel_warm_seed();
     test_callback_reentry();
