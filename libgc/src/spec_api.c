@@ -205,8 +205,8 @@ static gcut_status resolve_params(gcut_spec *s, int with_inputs)
         if (pa->is_set || pa->def == NULL) continue;
         if (!with_inputs) {
             s->par_limit = i;
-            if (!gcut__sx_is_const(s, pa->def)) {
-                st = gcut__check_term(s, pa->def, CTX_PARAM);
+            if (!gcut__sx_is_const(s, pa->def, &st)) {
+                if (st == GCUT_OK) st = gcut__check_term(s, pa->def, CTX_PARAM);
                 s->par_limit = s->n_par;
                 if (st != GCUT_OK) return st;
                 pa->is_auto = 1;
@@ -228,24 +228,28 @@ static gcut_status resolve_params(gcut_spec *s, int with_inputs)
 
 gcut_status gcut__spec_resolve_params(gcut_spec *s) { return resolve_params(s, 1); }
 
-static int labels_known(gcut_spec *s)
+static int labels_known(gcut_spec *s, gcut_status *st)
 {
+    *st = GCUT_OK;
     if (s->model == MODEL_BINARY) return 1;
     if (s->lab_lo == NULL) return 1; /* make_labels reports it */
-    return gcut__sx_is_const(s, s->lab_lo) && gcut__sx_is_const(s, s->lab_hi) &&
-           (s->lab_step == NULL || gcut__sx_is_const(s, s->lab_step));
+    return gcut__sx_is_const(s, s->lab_lo, st) && gcut__sx_is_const(s, s->lab_hi, st) &&
+           (s->lab_step == NULL || gcut__sx_is_const(s, s->lab_step, st));
 }
 
 /* The smooth term can be tabulated at load time unless it uses a parameter whose
  * default is computed from the inputs. */
-static int smooth_known(gcut_spec *s)
+static int smooth_known(gcut_spec *s, gcut_status *st)
 {
-    gcut_status st;
     gcut__prog *p;
     int r;
+    *st = GCUT_OK;
     if (s->smooth == NULL) return 1;
-    p = gcut__prog_compile(s, s->smooth, CTX_SMOOTH, 1, &st);
-    if (p == NULL) return 0;
+    p = gcut__prog_compile(s, s->smooth, CTX_SMOOTH, 1, st);
+    if (p == NULL) {
+        if (*st != GCUT_ENOMEM) *st = GCUT_OK; /* the full check reports it */
+        return 0;
+    }
     r = !gcut__prog_uses_unknown(p);
     gcut__prog_free(s, p);
     return r;
@@ -269,7 +273,7 @@ static gcut_status check_values(gcut_spec *s, int at_load)
 {
     gcut_status st;
     double v;
-    if (at_load && !labels_known(s)) return GCUT_OK;
+    if (at_load && !labels_known(s, &st)) return st;
     st = make_labels(s);
     if (st != GCUT_OK) return st;
     s->labels_current = 1;
@@ -286,7 +290,7 @@ static gcut_status check_values(gcut_spec *s, int at_load)
     if (st == GCUT_OK) st = setting(s, s->opt_seed, 0, 0, 2147483647.0, "seed", &v);
     if (st != GCUT_OK) return st;
     if (SPEC_MULTIVIEW(s)) return GCUT_OK; /* no smooth term: the model has its own */
-    if (at_load && !smooth_known(s)) return GCUT_OK;
+    if (at_load && !smooth_known(s, &st)) return st;
     return gcut__spec_check_smooth(s, at_load);
 }
 

@@ -875,6 +875,8 @@ static gcut_status run_global(gcut_spec *s, gcut__prog *p, ins *I)
         I->table = (float *)gcut__alloc(&s->mem, nb * sizeof(float));
         if (cnt == NULL || I->table == NULL) {
             gcut__free(&s->mem, cnt, nb * sizeof(unsigned long));
+            gcut__free(&s->mem, I->table, nb * sizeof(float)); /* table_n is not set yet */
+            I->table = NULL;
             return gcut__fail(s->errmsg, GCUT_ENOMEM, "out of memory (hist)");
         }
         I->table_n = nb;
@@ -1235,15 +1237,20 @@ gcut_status gcut__eval_scalar(gcut_spec *s, const gcut__sx *e, int ctx, double *
     return st;
 }
 
-int gcut__sx_is_const(gcut_spec *s, const gcut__sx *e)
+int gcut__sx_is_const(gcut_spec *s, const gcut__sx *e, gcut_status *status)
 {
     gcut_status st;
     char save[GCUT_ERRMSG_SIZE];
     gcut_diag dsave = s->diag;
     gcut__prog *p;
     int r;
+    *status = GCUT_OK;
     memcpy(save, s->errmsg, sizeof save);
     p = gcut__prog_compile(s, e, CTX_PARAM, 1, &st);
+    if (p == NULL && st == GCUT_ENOMEM) {
+        *status = st; /* keep the out-of-memory message: not a property of e */
+        return 0;
+    }
     memcpy(s->errmsg, save, sizeof save);
     s->diag = dsave;
     if (p == NULL) return 0;

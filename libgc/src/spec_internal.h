@@ -177,7 +177,9 @@ int gcut__prog_uses_unknown(const gcut__prog *p);
 gcut_status gcut__eval_scalar(gcut_spec *s, const gcut__sx *e, int ctx, double *v);
 /* Evaluate a constant-context expression quickly when it has no input dependence;
  * returns 1 and *v, or 0 when it needs inputs. */
-int gcut__sx_is_const(gcut_spec *s, const gcut__sx *e);
+/* 1 if e is constant (no inputs, no parameter computed from them); 0 if not,
+ * with *status GCUT_ENOMEM (and the message set) when that could not be told */
+int gcut__sx_is_const(gcut_spec *s, const gcut__sx *e, gcut_status *status);
 /* Smooth table: V(labval[i], labval[j]) into s->vtab (L*L). */
 gcut_status gcut__eval_smooth(gcut_spec *s);
 /* Data costs into s->costs (also applies fixes), weights into s->wts. */

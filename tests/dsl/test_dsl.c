@@ -411,6 +411,78 @@ static void test_oom(void)
     free(I.v); free(S.v);
 }
 
+/* The parameters' current values (NaN: computed from the inputs) and the
+ * describe listing, as one text. */
+static void describe_params(const gcut_spec *s, char *buf, size_t size)
+{
+    size_t n;
+    int i;
+    buf[0] = 0;
+    gcut_spec_describe(s, buf, size, NULL);
+    for (i = 0; i < gcut_spec_param_count(s); i++) {
+        const char *name = "";
+        double v = 0;
+        n = strlen(buf);
+        gcut_spec_param_info(s, i, &name, NULL, &v, NULL, NULL, NULL, NULL, NULL);
+        if (n + 80 < size) sprintf(buf + n, "%.40s=%.17g\n", name, v);
+    }
+}
+
+/* Loading every bundled spec with the k-th allocation failing, for every k:
+ * the status is GCUT_ENOMEM (never a syntax or usage error made up from the
+ * failed allocation: the constant-folding probe used to report it as one),
+ * nothing leaks. */
+static void test_oom_parse_bundled(void)
+{
+    static const char *files[] = {
+        "energies/stereo-potts.gce", "energies/stereo-kz.gce", "energies/multicam.gce",
+        "energies/roy.gce", "energies/roy-calibrated.gce", "energies/restore-binary.gce",
+        "energies/restore-linear.gce", "energies/restore-potts.gce", "energies/segment.gce",
+        "energies/segment3d.gce"};
+    size_t f_i;
+    for (f_i = 0; f_i < sizeof files / sizeof files[0]; f_i++) {
+        long k;
+        int done = 0, bad = 0, leaks = 0;
+        char ref[8192];
+        gcut_spec *r = NULL;
+        if (gcut_spec_parse_file(&r, files[f_i], NULL, NULL) != GCUT_OK) {
+            CHECK(0, "cannot load %s (run from the repository root)", files[f_i]);
+            continue;
+        }
+        describe_params(r, ref, sizeof ref);
+        gcut_spec_free(r);
+        for (k = 0; k < 5000 && !done; k++) {
+            fa_t f;
+            gcut_allocator a;
+            gcut_spec *s = NULL;
+            gcut_diag d;
+            gcut_status st;
+            f.count = 0; f.fail_at = k; f.live = 0;
+            a.alloc = fa_alloc; a.realloc = fa_realloc; a.free = fa_free; a.ud = &f;
+            st = gcut_spec_parse_file(&s, files[f_i], &a, &d);
+            if (st == GCUT_OK) {
+                /* a success must be the same spec as an unhindered load (a failed
+                 * allocation inside the constant-folding probe once made a
+                 * constant default input-dependent and skipped the label check) */
+                char got[8192];
+                describe_params(s, got, sizeof got);
+                CHECK(strcmp(got, ref) == 0, "%s: allocation %ld failing gives a different spec:\n%s\nvs\n%s",
+                      files[f_i], k, got, ref);
+                done = 1;
+                gcut_spec_free(s);
+            }
+            if (st != GCUT_OK && st != GCUT_ENOMEM) {
+                if (!bad) CHECK(0, "%s: allocation %ld failing gives status %d: %s:%d:%d: %s", files[f_i],
+                                k, st, d.source, d.line, d.col, d.msg);
+                bad++;
+            }
+            if (f.live != 0) leaks++;
+        }
+        CHECK(done && bad == 0 && leaks == 0, "%s: OOM loop (done=%d, %d wrong statuses, %d leaks)",
+              files[f_i], done, bad, leaks);
+    }
+}
+
 /* A progress callback that tries to change the spec it reports on gets
  * GCUT_EMISUSE from every setter and from run/build (the run holds pointers
  * into the costs and the bound images), and the run finishes unaffected. */
@@ -473,6 +545,7 @@ int main(int argc, char **argv)
     test_exact_brute();
     test_callback_reentry();
     test_oom();
+    test_oom_parse_bundled();
     if (fails) { printf("test_dsl: %d failure(s)\n", fails); return 1; }
     printf("test_dsl: all passed\n");
     return 0;
