@@ -118,7 +118,7 @@ GCUT_API int gcut_energy_value(const gcut_energy *e, gcut_index x);
 /* n must equal var_count; GCUT_EMISUSE if not minimized since vars were added. */
 GCUT_API gcut_status gcut_energy_get_values(const gcut_energy *e, unsigned char *out, size_t n);
 
-/* E at an arbitrary assignment (n == var_count; entries 0/1).  GCUT_INF when a
+/* E at an arbitrary assignment (n == var_count; entries 0/1, others GCUT_EINVAL).  GCUT_INF when a
  * hard constraint is violated. */
 GCUT_API gcut_status gcut_energy_evaluate(const gcut_energy *e, const unsigned char *x,
                                           size_t n, double *value);

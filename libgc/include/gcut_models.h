@@ -104,6 +104,14 @@ GCUT_API void gcut_scene_free(gcut_scene *s);
 GCUT_API const char *gcut_scene_errmsg(const gcut_scene *s);
 GCUT_API gcut_status gcut_scene_set_option(gcut_scene *s, int option, double value);
 GCUT_API gcut_status gcut_scene_stat(const gcut_scene *s, int stat, double *value);
+/* Progress callback of the expansion runs (kz2, multicam, multicam12), as
+ * gcut_mrf_set_progress: called after every expansion move with the cycle, the
+ * label alpha and the energy (never higher than before); returning non-zero
+ * cancels the run, which returns GCUT_ECANCELLED with the best labeling so far
+ * in its outputs (kz2: occlusions and filling applied to it).  From inside the
+ * callback set_option, set_progress and the runs return GCUT_EMISUSE.  fn NULL
+ * removes it. */
+GCUT_API gcut_status gcut_scene_set_progress(gcut_scene *s, gcut_progress_fn fn, void *ud);
 
 /* Algorithm II on views 0 (reference) and 1.  disp: width*height ints,
  * disparity of view 0 (occluded pixels: -1, or filled when GCUT_SCENE_FILL);

@@ -161,7 +161,8 @@ GCUT_API int gcut_spec_output_count(const gcut_spec *s);
 GCUT_API gcut_status gcut_spec_output_info(const gcut_spec *s, int i, const char **name,
                                            const char **doc);
 /* A ready-made text listing (what `gcut describe` prints), NUL-terminated into
- * buf[0..size); *needed (may be NULL) receives the full length + 1. */
+ * buf[0..size); *needed (may be NULL) receives the full length + 1.  GCUT_EOVERFLOW
+ * when it does not fit (the listing is cut at size - 1 bytes; pass size 0 to ask). */
 GCUT_API gcut_status gcut_spec_describe(const gcut_spec *s, char *buf, size_t size,
                                         size_t *needed);
 
@@ -199,6 +200,9 @@ GCUT_API gcut_status gcut_spec_bind_view(gcut_spec *s, const char *name, int vie
  * weights and the fixed sites.  run: build (if needed) + optimize + outputs.
  * *energy (may be NULL) gets the energy of the result. */
 GCUT_API gcut_status gcut_spec_build(gcut_spec *s);
+/* The callback is called after every move (gcut_mrf_set_progress); for the scene
+ * models (kz, multicam) after every expansion move, for roy once after its one
+ * max-flow.  Non-zero cancels: GCUT_ECANCELLED, the best result so far readable. */
 GCUT_API gcut_status gcut_spec_set_progress(gcut_spec *s, gcut_progress_fn fn, void *ud);
 GCUT_API gcut_status gcut_spec_run(gcut_spec *s, double *energy);
 

@@ -15,6 +15,7 @@
  * of fig. 3.2a (edges v->u and u->t of weight -c) represents -c + c x_i x_j x_k.
  */
 #include <string.h>
+#include <math.h>
 #include "gcut_internal.h"
 
 /* ---- data ------------------------------------------------------------------ */
@@ -415,7 +416,7 @@ gcut_status gcut_energy_set_option(gcut_energy *e, int option, double value)
     case GCUT_ENERGY_OPT_MEMORY_LIMIT:
         if (!(value >= 0.0) || value > 1e18)
             return fail(e, GCUT_EINVAL, "set_option: memory limit %g invalid", value);
-        e->mem.limit = (size_t)value;
+        e->mem.limit = (size_t)ceil(value); /* 0.4 is a 1-byte limit, not 0 = none */
         return GCUT_OK;
     default:
         return fail(e, GCUT_EINVAL, "set_option: unknown option %d", option);
@@ -1079,6 +1080,12 @@ gcut_status gcut_energy_evaluate(const gcut_energy *e, const unsigned char *x, s
     if (n != (size_t)e->nvars)
         return fail(em, GCUT_EINVAL, "evaluate: n = %lu but the energy has %ld variables",
                     (unsigned long)n, (long)e->nvars);
+    {
+        size_t i;
+        for (i = 0; i < n; i++)
+            if (x[i] > 1)
+                return fail(em, GCUT_EINVAL, "evaluate: x%lu = %d is not 0 or 1", (unsigned long)i, x[i]);
+    }
     *value = eval(e, x);
     return GCUT_OK;
 }

@@ -195,8 +195,10 @@ gcut_status gcut_graph_set_option(gcut_graph *g, int option, double value)
     case GCUT_OPT_MEMORY_LIMIT:
         if (value < 0)
             return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: memory limit %g < 0", value);
+        if (value != value)
+            return gcut__fail(g->errmsg, GCUT_EINVAL, "set_option: memory limit is NaN");
         if (value >= (double)((size_t)-1)) g->mem.limit = 0;
-        else g->mem.limit = (size_t)floor(value + 0.5);
+        else g->mem.limit = (size_t)ceil(value); /* 0.4 is a 1-byte limit, not 0 = none */
         return GCUT_OK;
     case GCUT_OPT_ALGORITHM:
         value = floor(value + 0.5);
@@ -231,7 +233,9 @@ gcut_status gcut_graph_set_option(gcut_graph *g, int option, double value)
 gcut_status gcut_graph_get_option(const gcut_graph *g, int option, double *value)
 {
     double v;
-    if (g == NULL || value == NULL) return GCUT_EINVAL;
+    if (g == NULL) return GCUT_EINVAL;
+    if (value == NULL)
+        return gcut__fail(((gcut_graph *)g)->errmsg, GCUT_EINVAL, "get_option: no value pointer");
     switch (option) {
     case GCUT_OPT_MAX_NODES: v = g->max_nodes; break;
     case GCUT_OPT_MAX_ARCS: v = g->max_arcs; break;
@@ -814,7 +818,10 @@ static int grid_box_of(const gcut_index *sh, const long *o, grid_box *b)
  * an infinite other factor). */
 static double grid_mul(double w, double sc)
 {
-    return (w == 0 || sc == 0) ? 0 : w * sc;
+    /* a zero factor cancels an infinite weight but not a negative or NaN one:
+     * those stay visible to the caller's check */
+    if (sc == 0) return w >= 0 ? 0 : w;
+    return w == 0 ? 0 : w * sc;
 }
 
 /* The two entry points share this.  Capacities of offset k at position p:

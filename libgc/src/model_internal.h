@@ -31,6 +31,12 @@ struct gcut_scene {
     float *cost;
     size_t cost_bytes;
 
+    /* progress callback (gcut_scene_set_progress); running: inside a run, where
+     * the scene's setters and runs are refused */
+    gcut_progress_fn progress;
+    void *progress_ud;
+    int running;
+
     /* effective parameters of the run */
     double K, lambda, thresh;
     int *order;                /* label order */
@@ -76,6 +82,10 @@ gcut_status gcut__scene_order(gcut_scene *s);
 gcut_status gcut__scene_sim(gcut_scene *s);
 /* the setup of a run, in this order: costs (pairs_mode, default_trunc), params
  * (default_thresh), label order, similarity bits */
+/* GCUT_EMISUSE for a call made from inside the progress callback */
+gcut_status gcut__scene_refuse_running(gcut_scene *s, const char *what);
+/* Calls the progress callback (if any) after a move; non-zero: cancel. */
+int gcut__scene_report(gcut_scene *s, int cycle, int label, double energy);
 gcut_status gcut__scene_prepare(gcut_scene *s, int pairs_mode, double default_trunc,
                                 double default_thresh);
 

@@ -341,11 +341,12 @@ gcut_status gcut__kz2_graph_move(gcut_scene *s, int alpha, const int *disp, int 
 gcut_status gcut_scene_kz2(gcut_scene *s, int *disp, unsigned char *occluded, double *energy)
 {
     double t0, E, Enew, tm;
-    int cyc, maxcyc, i, changed, *cur = disp, *nw = NULL;
+    int cyc, maxcyc, i, changed, *cur = disp, *nw = NULL, cancelled = 0;
     long move = 0, last_change = -1, *done_at = NULL; /* move index of alpha's last expansion */
     long p;
     gcut_status rc;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return gcut__scene_refuse_running(s, "gcut_scene_kz2");
     if (disp == NULL) return gcut__fail(s->msg, GCUT_EINVAL, "kz2: disp is NULL");
     if (s->nv != 2) return gcut__fail(s->msg, GCUT_EINVAL, "kz2: algorithm II needs exactly 2 views (have %d)", s->nv);
     if (s->opt_step > 0 && s->opt_step != 1.0) return gcut__fail(s->msg, GCUT_EINVAL, "kz2: the label step must be 1 (disparities)");
@@ -396,17 +397,19 @@ gcut_status gcut_scene_kz2(gcut_scene *s, int *disp, unsigned char *occluded, do
             }
             s->st_maxflow += gcut__seconds() - tm;
             s->st_moves++;
-            if (memcmp(nw, cur, sizeof(int) * (size_t)s->N) == 0) continue; /* nothing moved */
-            Enew = gcut__kz2_energy(s, nw);
-            if (Enew < E - 1e-9 * (E < 0 ? -E : E)) {
-                memcpy(cur, nw, sizeof(int) * (size_t)s->N);
-                E = Enew;
-                changed = 1;
-                last_change = done_at[alpha];
+            if (memcmp(nw, cur, sizeof(int) * (size_t)s->N) != 0) { /* something moved */
+                Enew = gcut__kz2_energy(s, nw);
+                if (Enew < E - 1e-9 * (E < 0 ? -E : E)) {
+                    memcpy(cur, nw, sizeof(int) * (size_t)s->N);
+                    E = Enew;
+                    changed = 1;
+                    last_change = done_at[alpha];
+                }
             }
+            if (gcut__scene_report(s, cyc, alpha, E)) { cancelled = 1; break; }
         }
         s->st_cycles = cyc + 1;
-        if (!changed || cyc > 100) break;
+        if (cancelled || !changed || cyc > 100) break;
     }
     s->st_occluded = 0;
     for (p = 0; p < s->N; p++) {
@@ -432,7 +435,8 @@ gcut_status gcut_scene_kz2(gcut_scene *s, int *disp, unsigned char *occluded, do
     }
     s->st_energy = E;
     if (energy) *energy = E;
-    rc = GCUT_OK;
+    rc = cancelled ? gcut__fail(s->msg, GCUT_ECANCELLED, "kz2: cancelled by the progress callback")
+                   : GCUT_OK;
 out:
     gcut__free(&s->mem, nw, sizeof(int) * (size_t)s->N);
     gcut__free(&s->mem, done_at, sizeof(long) * (size_t)s->D);

@@ -228,13 +228,14 @@ void gcut__m12_decode(const gcut_scene *s, int alpha, const int *lab, const unsi
 gcut_status gcut_scene_multicam12(gcut_scene *s, int *labels, unsigned char *active, double *energy)
 {
     double t0, E, Enew, tm;
-    int cyc, maxcyc, i, changed, *nw = NULL, init;
+    int cyc, maxcyc, i, changed, *nw = NULL, init, cancelled = 0;
     long p, NT, move = 0, last_change = -1, *done_at = NULL;
     size_t NA = 0, nvar;
     unsigned char *act = NULL, *nact = NULL, *val = NULL;
     size_t val_cap = 0;
     gcut_status rc;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return gcut__scene_refuse_running(s, "gcut_scene_multicam12");
     if (labels == NULL) return gcut__fail(s->msg, GCUT_EINVAL, "multicam I+II: labels is NULL");
     t0 = gcut__seconds();
     NT = (long)s->nv * s->N;
@@ -293,14 +294,16 @@ gcut_status gcut_scene_multicam12(gcut_scene *s, int *labels, unsigned char *act
                 changed = 1;
                 last_change = done_at[alpha];
             }
+            if (gcut__scene_report(s, cyc, alpha, E)) { cancelled = 1; break; }
         }
         s->st_cycles = cyc + 1;
-        if (!changed || cyc > 100) break;
+        if (cancelled || !changed || cyc > 100) break;
     }
     if (active) memcpy(active, act, NA);
     s->st_energy = E;
     if (energy) *energy = E;
-    rc = GCUT_OK;
+    rc = cancelled ? gcut__fail(s->msg, GCUT_ECANCELLED, "multicam I+II: cancelled by the progress callback")
+                   : GCUT_OK;
 out:
     gcut__free(&s->mem, nw, sizeof(int) * (size_t)NT);
     gcut__free(&s->mem, done_at, sizeof(long) * (size_t)s->D);

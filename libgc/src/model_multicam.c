@@ -250,10 +250,11 @@ gcut_status gcut__mc_add_vis(gcut_scene *s, int alpha, const int *lab)
 gcut_status gcut_scene_multicam(gcut_scene *s, int *labels, double *energy)
 {
     double t0, E, Enew, tm;
-    int cyc, maxcyc, i, changed, *nw = NULL, init;
+    int cyc, maxcyc, i, changed, *nw = NULL, init, cancelled = 0;
     long p, NT, move = 0, last_change = -1, *done_at = NULL;
     gcut_status rc;
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return gcut__scene_refuse_running(s, "gcut_scene_multicam");
     if (labels == NULL) return gcut__fail(s->msg, GCUT_EINVAL, "multicam: labels is NULL");
     if (s->opt_algorithm == 12) return gcut_scene_multicam12(s, labels, NULL, energy);
     t0 = gcut__seconds();
@@ -290,13 +291,15 @@ gcut_status gcut_scene_multicam(gcut_scene *s, int *labels, double *energy)
                 changed = 1;
                 last_change = done_at[alpha];
             }
+            if (gcut__scene_report(s, cyc, alpha, E)) { cancelled = 1; break; }
         }
         s->st_cycles = cyc + 1;
-        if (!changed || cyc > 100) break;
+        if (cancelled || !changed || cyc > 100) break;
     }
     s->st_energy = E;
     if (energy) *energy = E;
-    rc = GCUT_OK;
+    rc = cancelled ? gcut__fail(s->msg, GCUT_ECANCELLED, "multicam: cancelled by the progress callback")
+                   : GCUT_OK;
 out:
     gcut__free(&s->mem, nw, sizeof(int) * (size_t)NT);
     gcut__free(&s->mem, done_at, sizeof(long) * (size_t)s->D);

@@ -130,9 +130,36 @@ const char *gcut_scene_errmsg(const gcut_scene *s)
     return s == NULL ? "scene handle is NULL" : s->msg;
 }
 
+gcut_status gcut__scene_refuse_running(gcut_scene *s, const char *what)
+{
+    return gcut__fail(s->msg, GCUT_EMISUSE,
+                      "%s: not allowed from the progress callback of a running scene model "
+                      "(change the scene after it returns)", what);
+}
+
+int gcut__scene_report(gcut_scene *s, int cycle, int label, double energy)
+{
+    int r;
+    if (s->progress == NULL) return 0;
+    s->running = 1;
+    r = s->progress(s->progress_ud, cycle, label, energy);
+    s->running = 0;
+    return r != 0;
+}
+
+gcut_status gcut_scene_set_progress(gcut_scene *s, gcut_progress_fn fn, void *ud)
+{
+    if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return gcut__scene_refuse_running(s, "gcut_scene_set_progress");
+    s->progress = fn;
+    s->progress_ud = ud;
+    return GCUT_OK;
+}
+
 gcut_status gcut_scene_set_option(gcut_scene *s, int option, double v)
 {
     if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return gcut__scene_refuse_running(s, "gcut_scene_set_option");
     if (v != v || v > 1e12) return gcut__fail(s->msg, GCUT_EINVAL, "set_option: bad value %g", v);
     if (v < 0) v = -1;
     switch (option) {

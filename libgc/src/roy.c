@@ -8,6 +8,7 @@
  */
 #include <string.h>
 #include <math.h>
+#include <float.h>
 #include "gcut_internal.h"
 #include "mrf_internal.h"
 
@@ -166,6 +167,12 @@ gcut_status gcut_roy_cost_rectified(int n_views, const float *const *images, gcu
                 }
                 if (cost < 0)
                     cost = 0; /* rounding */
+                if (!(cost <= FLT_MAX)) {
+                    gcut__format(msg, sizeof msg, "gcut_roy_cost_rectified: the variance at pixel (%ld, %ld), "
+                                 "depth %d is %g, past the float range (image values too large or not finite)",
+                                 (long)x, (long)y, d, cost);
+                    return efail(errbuf, errbuf_len, GCUT_EOVERFLOW, msg, NULL);
+                }
                 costs[((size_t)y * (size_t)width + (size_t)x) * (size_t)n_depths + (size_t)d] =
                     (float)cost;
             }

@@ -370,9 +370,19 @@ GCUT_API gcut_status gcut_spec_parse(gcut_spec **out, const char *text, size_t l
     gcut_spec *s;
     gcut_status st;
     if (diag) memset(diag, 0, sizeof *diag);
-    if (out == NULL) return GCUT_EINVAL;
+    if (out == NULL) {
+        if (diag) gcut__format(diag->msg, sizeof diag->msg, "gcut_spec_parse: no output pointer");
+        return GCUT_EINVAL;
+    }
     *out = NULL;
-    if (text == NULL && len > 0) return GCUT_EINVAL;
+    if (text == NULL && len > 0) {
+        if (diag) {
+            gcut__format(diag->source, sizeof diag->source, "%s", name ? name : "<spec>");
+            gcut__format(diag->msg, sizeof diag->msg, "no text for a length of %lu bytes",
+                         (unsigned long)len);
+        }
+        return GCUT_EINVAL;
+    }
     s = spec_new(a, name);
     if (s == NULL) { oom_diag(diag, name); return GCUT_ENOMEM; }
     st = gcut__spec_parse_text(s, text ? text : "", len);
@@ -397,7 +407,11 @@ GCUT_API gcut_status gcut_spec_parse_file(gcut_spec **out, const char *path,
     size_t n = 0, cap = 4096;
     gcut_status st;
     if (diag) memset(diag, 0, sizeof *diag);
-    if (out == NULL || path == NULL) return GCUT_EINVAL;
+    if (out == NULL || path == NULL) {
+        if (diag) gcut__format(diag->msg, sizeof diag->msg, "gcut_spec_parse_file: no %s",
+                               out == NULL ? "output pointer" : "path");
+        return GCUT_EINVAL;
+    }
     *out = NULL;
     f = fopen(path, "rb");
     if (f == NULL) {
@@ -531,11 +545,26 @@ GCUT_API int gcut_spec_input_optional(const gcut_spec *s, int i)
     return s->in[i].optional;
 }
 
+/* The read-only calls record their failure in the handle's message like every
+ * other call: the message is not part of the spec's observable state. */
+static gcut_status getter_err(const gcut_spec *s, gcut_status code, const char *call,
+                              const char *why)
+{
+    return gcut__spec_err((gcut_spec *)s, code, 0, 0, "gcut_spec_%s: %s", call, why);
+}
+
+static gcut_status index_err(const gcut_spec *s, const char *call, int i, int n, const char *what)
+{
+    char b[160];
+    gcut__format(b, sizeof b, "index %d is outside [0, %d) (%s)", i, n, what);
+    return getter_err(s, GCUT_ERANGE, call, b);
+}
+
 GCUT_API gcut_status gcut_spec_input_info(const gcut_spec *s, int i, const char **name,
                                           int *kind, int *bits, const char **doc)
 {
     if (s == NULL) return GCUT_EINVAL;
-    if (i < 0 || i >= s->n_in) return GCUT_ERANGE;
+    if (i < 0 || i >= s->n_in) return index_err(s, "input_info", i, s->n_in, "the spec's inputs");
     if (name) *name = s->in[i].name;
     if (kind) *kind = s->in[i].kind;
     if (bits) *bits = s->in[i].bits;
@@ -550,7 +579,7 @@ GCUT_API gcut_status gcut_spec_param_info(const gcut_spec *s, int i, const char 
 {
     const sp_param *pa;
     if (s == NULL) return GCUT_EINVAL;
-    if (i < 0 || i >= s->n_par) return GCUT_ERANGE;
+    if (i < 0 || i >= s->n_par) return index_err(s, "param_info", i, s->n_par, "the spec's parameters");
     pa = &s->par[i];
     if (name) *name = pa->name;
     if (type) *type = pa->type;
@@ -567,7 +596,7 @@ GCUT_API gcut_status gcut_spec_output_info(const gcut_spec *s, int i, const char
                                            const char **doc)
 {
     if (s == NULL) return GCUT_EINVAL;
-    if (i < 0 || i >= s->n_out) return GCUT_ERANGE;
+    if (i < 0 || i >= s->n_out) return index_err(s, "output_info", i, s->n_out, "the spec's outputs");
     if (name) *name = s->out[i].name;
     if (doc) *doc = s->out[i].doc ? s->out[i].doc : "";
     return GCUT_OK;
@@ -625,7 +654,8 @@ GCUT_API gcut_status gcut_spec_describe(const gcut_spec *s, char *buf, size_t si
 {
     sbuf sb;
     int i;
-    if (s == NULL || (buf == NULL && size > 0)) return GCUT_EINVAL;
+    if (s == NULL) return GCUT_EINVAL;
+    if (buf == NULL && size > 0) return getter_err(s, GCUT_EINVAL, "describe", "no buffer for a size > 0");
     sb.b = buf; sb.size = size; sb.len = 0;
     sb_put(&sb, "spec %s\n", s->source);
     if (s->desc && s->desc[0]) sb_put(&sb, "  %s\n", s->desc);
@@ -692,7 +722,13 @@ GCUT_API gcut_status gcut_spec_describe(const gcut_spec *s, char *buf, size_t si
            s->optimizer == GCUT_OPT_SWAP ? "swap" : s->optimizer == GCUT_OPT_EXACT ? "exact" : "expansion");
     if (needed) *needed = sb.len + 1;
     if (size > 0) buf[sb.len < size ? sb.len : size - 1] = '\0';
-    return sb.len < size ? GCUT_OK : GCUT_EOVERFLOW;
+    if (sb.len >= size) {
+        char b[160];
+        gcut__format(b, sizeof b, "the listing needs %lu bytes, the buffer holds %lu (it is cut there)",
+                     (unsigned long)(sb.len + 1), (unsigned long)size);
+        return getter_err(s, GCUT_EOVERFLOW, "describe", b);
+    }
+    return GCUT_OK;
 }
 
 /* ---- parameters -------------------------------------------------------------------- */
@@ -1087,9 +1123,16 @@ GCUT_API gcut_status gcut_spec_set_labels(gcut_spec *s, const int *labels, size_
 
 GCUT_API gcut_status gcut_spec_get_labels(const gcut_spec *s, int *labels, size_t n)
 {
-    if (s == NULL || labels == NULL) return GCUT_EINVAL;
-    if (!s->has_result || s->last == NULL) return GCUT_EMISUSE;
-    if (n != s->n_last) return GCUT_EINVAL;
+    if (s == NULL) return GCUT_EINVAL;
+    if (labels == NULL) return getter_err(s, GCUT_EINVAL, "get_labels", "no labels array");
+    if (!s->has_result || s->last == NULL)
+        return getter_err(s, GCUT_EMISUSE, "get_labels", "no result yet (call gcut_spec_run first)");
+    if (n != s->n_last) {
+        char b[160];
+        gcut__format(b, sizeof b, "the array holds %lu labels but the result has %lu sites",
+                     (unsigned long)n, (unsigned long)s->n_last);
+        return getter_err(s, GCUT_EINVAL, "get_labels", b);
+    }
     memcpy(labels, s->last, n * sizeof(int));
     return GCUT_OK;
 }
@@ -1120,8 +1163,13 @@ GCUT_API gcut_status gcut_spec_set_run_option(gcut_spec *s, int option, double v
 
 GCUT_API gcut_status gcut_spec_get_run_option(const gcut_spec *s, int option, double *value)
 {
-    if (s == NULL || value == NULL) return GCUT_EINVAL;
-    if (option < 1 || option >= SPEC_N_RUNOPT) return GCUT_EINVAL;
+    if (s == NULL) return GCUT_EINVAL;
+    if (value == NULL) return getter_err(s, GCUT_EINVAL, "get_run_option", "no value pointer");
+    if (option < 1 || option >= SPEC_N_RUNOPT) {
+        char b[80];
+        gcut__format(b, sizeof b, "unknown run option %d", option);
+        return getter_err(s, GCUT_EINVAL, "get_run_option", b);
+    }
     *value = s->runopt[option];
     return GCUT_OK;
 }
@@ -1130,7 +1178,7 @@ GCUT_API gcut_status gcut_spec_data_costs(const gcut_spec *s, const float **data
                                           int *n_labels)
 {
     if (s == NULL) return GCUT_EINVAL;
-    if (!s->built) return GCUT_EMISUSE;
+    if (!s->built) return getter_err(s, GCUT_EMISUSE, "data_costs", "not built yet (call gcut_spec_build or gcut_spec_run)");
     if (data) *data = s->costs;
     if (n) *n = s->n_costs;
     if (n_labels) *n_labels = s->L;
@@ -1141,7 +1189,7 @@ GCUT_API gcut_status gcut_spec_weights(const gcut_spec *s, const double **w, siz
                                        int *n_offsets)
 {
     if (s == NULL) return GCUT_EINVAL;
-    if (!s->built) return GCUT_EMISUSE;
+    if (!s->built) return getter_err(s, GCUT_EMISUSE, "weights", "not built yet (call gcut_spec_build or gcut_spec_run)");
     if (w) *w = s->wts;
     if (n) *n = s->n_wts;
     if (n_offsets) *n_offsets = s->n_off;
@@ -1152,7 +1200,8 @@ GCUT_API gcut_status gcut_spec_label_values(const gcut_spec *s, const double **v
                                             int *n_labels)
 {
     if (s == NULL) return GCUT_EINVAL;
-    if (s->labval == NULL) return GCUT_EMISUSE;
+    if (s->labval == NULL)
+        return getter_err(s, GCUT_EMISUSE, "label_values", "the labels are not known yet (they depend on the inputs: bind them and build)");
     if (values) *values = s->labval;
     if (n_labels) *n_labels = s->L;
     return GCUT_OK;
@@ -1161,18 +1210,23 @@ GCUT_API gcut_status gcut_spec_label_values(const gcut_spec *s, const double **v
 GCUT_API gcut_status gcut_spec_output(const gcut_spec *s, int i, const char *name,
                                       gcut_array *out)
 {
-    if (s == NULL || out == NULL) return GCUT_EINVAL;
-    if (!s->has_result) return GCUT_EMISUSE;
+    if (s == NULL) return GCUT_EINVAL;
+    if (out == NULL) return getter_err(s, GCUT_EINVAL, "output", "no array to fill");
+    if (!s->has_result) return getter_err(s, GCUT_EMISUSE, "output", "no result yet (call gcut_spec_run first)");
     if (name != NULL) {
         int k;
         if (strcmp(name, "label") == 0) i = -1;
         else {
             for (k = 0; k < s->n_out; k++) if (strcmp(s->out[k].name, name) == 0) break;
-            if (k == s->n_out) return GCUT_EINVAL;
+            if (k == s->n_out) {
+                char b[160];
+                gcut__format(b, sizeof b, "the spec has no output '%.100s'", name);
+                return getter_err(s, GCUT_EINVAL, "output", b);
+            }
             i = k;
         }
     }
-    if (i < -1 || i >= s->n_out) return GCUT_ERANGE;
+    if (i < -1 || i >= s->n_out) return index_err(s, "output", i, s->n_out, "-1 is the labeling; the others the spec's outputs");
     out->w = s->W; out->h = s->H; out->d = s->D; out->c = 1;
     out->data = i < 0 ? s->res_label : s->res_out[i];
     return GCUT_OK;
@@ -1180,7 +1234,8 @@ GCUT_API gcut_status gcut_spec_output(const gcut_spec *s, int i, const char *nam
 
 GCUT_API gcut_status gcut_spec_stat(const gcut_spec *s, int stat, double *value)
 {
-    if (s == NULL || value == NULL) return GCUT_EINVAL;
+    if (s == NULL) return GCUT_EINVAL;
+    if (value == NULL) return getter_err(s, GCUT_EINVAL, "stat", "no value pointer");
     switch (stat) {
     case GCUT_SPEC_STAT_BUILD_SECONDS: *value = s->t_build; break;
     case GCUT_SPEC_STAT_OPTIMIZE_SECONDS: *value = s->t_opt; break;
@@ -1200,7 +1255,11 @@ GCUT_API gcut_status gcut_spec_stat(const gcut_spec *s, int stat, double *value)
         *value = s->model == MODEL_BINARY || s->model == MODEL_ROY ||
                  (s->optimizer == GCUT_OPT_EXACT && !SPEC_MULTIVIEW(s));
         break;
-    default: return GCUT_EINVAL;
+    default: {
+        char b[80];
+        gcut__format(b, sizeof b, "unknown statistic %d", stat);
+        return getter_err(s, GCUT_EINVAL, "stat", b);
+    }
     }
     return GCUT_OK;
 }

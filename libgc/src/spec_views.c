@@ -637,10 +637,26 @@ static gcut_status run_scene(gcut_spec *s, const views *V, int *labels)
         cb[i] = bytes[i];
         soff[i] = V->off[2 * i];
     }
+    /* gcut_scene_create has no handle for a message before it exists: name its limits here */
+    for (i = 0; i < V->n; i++)
+        if (!(soff[i] >= -1e6 && soff[i] <= 1e6)) {
+            st = gcut__spec_err(s, GCUT_EINVAL, s->model_line, s->model_col,
+                                "view %d: offset %g is outside [-1e6, 1e6]", i, soff[i]);
+            goto out;
+        }
+    if (s->L > 4096) {
+        st = gcut__spec_err(s, GCUT_EINVAL, s->model_line, s->model_col,
+                            "%d disparities: the occlusion and multi-camera models take at most 4096", s->L);
+        goto out;
+    }
     st = gcut_scene_create(&sc, V->n, (int)s->W, (int)s->H, V->c, cb, soff, s->L, &s->mem.a);
     if (st != GCUT_OK) {
         st = gcut__spec_err(s, st, s->model_line, s->model_col, "scene: %s",
                             sc ? gcut_scene_errmsg(sc) : gcut_strerror(st));
+        goto out;
+    }
+    if (s->progress != NULL && (st = gcut_scene_set_progress(sc, s->progress, s->progress_ud)) != GCUT_OK) {
+        st = gcut__spec_err(s, st, 0, 0, "scene: %s", gcut_scene_errmsg(sc));
         goto out;
     }
     if ((st = scene_option(s, sc, "K", GCUT_SCENE_K)) != GCUT_OK) goto out;
@@ -673,6 +689,8 @@ static gcut_status run_scene(gcut_spec *s, const views *V, int *labels)
         }
         memcpy(labels, all + (size_t)V->ref * n, n * sizeof(int));
     }
+    if (st == GCUT_ECANCELLED) /* the best labeling so far is the result */
+        gcut__spec_err(s, st, 0, 0, "run cancelled by the progress callback (%s)", gcut_scene_errmsg(sc));
     s->energy = e;
     if (gcut_scene_stat(sc, GCUT_SCENE_STAT_CYCLES, &v) == GCUT_OK) s->cycles = v;
     if (gcut_scene_stat(sc, GCUT_SCENE_STAT_K, &v) == GCUT_OK) s->mv_K = v;
@@ -738,6 +756,8 @@ static gcut_status run_roy(gcut_spec *s, int *labels)
     if (st != GCUT_OK) return gcut__spec_err(s, st, s->model_line, s->model_col, "roy: %s", eb);
     s->energy = e;
     s->cycles = 1;
+    /* one max-flow: reported once when it is done, as the exact optimizer does */
+    if (s->progress != NULL) (void)s->progress(s->progress_ud, 1, -1, e);
     return GCUT_OK;
 }
 

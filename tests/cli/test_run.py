@@ -160,3 +160,24 @@ def test_compare(gcut, tmp_path):
     bad = np.abs(est / 16.0 - truth / 16.0) > 1
     assert int(r.last["pixels"]) == counted.sum()
     assert abs(float(r.last["bad"]) - 100.0 * bad[counted].mean()) < 1e-3
+
+
+@pytest.mark.parametrize("size", [(1, 1), (12, 9)])
+def test_segment_constant_image(gcut, tmp_path, size):
+    """A constant image (or one pixel) has no contrast to estimate sigma from:
+    segment.gce falls back to sigma = 1e-3 instead of refusing its own default,
+    and the seeds decide (the object seed's side is object)."""
+    w, h = size
+    Image.fromarray(np.full((h, w, 3), 90, np.uint8)).save(tmp_path / "im.png")
+    seeds = np.full((h, w), 128, np.uint8)
+    seeds[0, 0] = 255
+    if w > 1:
+        seeds[:, -1] = 0
+    Image.fromarray(seeds).save(tmp_path / "seeds.png")
+    r = gcut("run", os.path.join(REPO, "energies", "segment.gce"), "image=%s" % (tmp_path / "im.png"),
+             "seeds=%s" % (tmp_path / "seeds.png"), "-o", tmp_path / "mask.png")
+    assert r.rc == 0, r.err
+    m = np.asarray(Image.open(tmp_path / "mask.png"))
+    assert m.shape == (h, w) and m[0, 0] == 255
+    if w > 1:
+        assert (m[:, -1] == 0).all()

@@ -272,6 +272,14 @@ static void limits(void)
     EXPECT(gcut_graph_add_nodes(g, 100000, NULL), GCUT_ELIMIT, NULL);
     CHECK(strncmp(gcut_graph_errmsg(g), "add_nodes: memory limit of ", 27) == 0, "%s", gcut_graph_errmsg(g));
     CHECK(gcut_graph_node_count(g) == 8, "unchanged");
+    /* a fraction of a byte is a limit (rounded up), not 0 = none; NaN is refused */
+    EXPECT(gcut_graph_set_option(g, GCUT_OPT_MEMORY_LIMIT, 0.4), GCUT_OK, NULL);
+    CHECK(gcut_graph_get_option(g, GCUT_OPT_MEMORY_LIMIT, &v) == GCUT_OK && v == 1, "limit 0.4 -> %g", v);
+    EXPECT(gcut_graph_add_nodes(g, 100000, NULL), GCUT_ELIMIT, NULL);
+    EXPECT(gcut_graph_set_option(g, GCUT_OPT_MEMORY_LIMIT, NAN), GCUT_EINVAL, NULL);
+    CHECK(gcut_graph_get_option(g, GCUT_OPT_MEMORY_LIMIT, &v) == GCUT_OK && v == 1, "NaN left the limit at %g", v);
+    CHECK(gcut_graph_get_option(g, GCUT_OPT_MEMORY_LIMIT, NULL) == GCUT_EINVAL &&
+          strstr(gcut_graph_errmsg(g), "no value pointer") != NULL, "get_option(NULL): %s", gcut_graph_errmsg(g));
     EXPECT(gcut_graph_set_option(g, GCUT_OPT_MEMORY_LIMIT, 0), GCUT_OK, NULL);
     EXPECT(gcut_graph_add_nodes(g, 100000, NULL), GCUT_OK, NULL);
     /* index range */

@@ -324,6 +324,26 @@ static void range_bad_inputs(void)
     CHECK(gcut_graph_add_tweights_range(g, 0, 4, cs, ct) == GCUT_EOVERFLOW, "range: exactness");
     cs[2] = 3;
     CHECK(gcut_graph_memory_used(g) == mem, "range: memory changed");
+    /* scaled grid edges: a zero scale cancels an infinite weight, not a NaN or negative one */
+    {
+        gcut_index shape[2] = {2, 3};
+        int offs[2] = {0, 1};
+        double w[6] = {1, 1, 1, 1, 1, 1}, zero_scale = 0;
+        size_t e0 = (size_t)gcut_graph_edge_count(g);
+        w[4] = sqrt(-1.0);
+        CHECK(gcut_graph_add_grid_edges_scaled(g, 0, 2, shape, 1, offs, w, &zero_scale, NULL, 0) ==
+                  GCUT_EINVAL && strstr(gcut_graph_errmsg(g), "position 4") != NULL,
+              "scaled: NaN weight x scale 0 accepted ('%s')", gcut_graph_errmsg(g));
+        w[4] = -2;
+        CHECK(gcut_graph_add_grid_edges_scaled(g, 0, 2, shape, 1, offs, w, &zero_scale, NULL, 0) ==
+                  GCUT_EINVAL, "scaled: negative weight x scale 0 accepted");
+        w[4] = GCUT_INF;
+        CHECK(gcut_graph_add_grid_edges_scaled(g, 0, 2, shape, 1, offs, w, &zero_scale, NULL,
+                                               GCUT_GRID_SKIP_ZERO) == GCUT_OK &&
+                  (size_t)gcut_graph_edge_count(g) == e0,
+              "scaled: inf weight x scale 0 is capacity 0 (%s)", gcut_graph_errmsg(g));
+        mem = gcut_graph_memory_used(g);
+    }
     CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK && f == 0, "range: a failed call changed the "
           "graph (flow %g)", f);
     CHECK(gcut_graph_add_tweights_range(g, 0, 4, cs, ct) == GCUT_OK, "range: %s",

@@ -534,6 +534,58 @@ static void test_callback_reentry(void)
     free(I.v);
 }
 
+/* Every failing call leaves a message naming the call and the reason (the
+ * read-only calls used to return a status with the previous message). */
+static void expect_msg(gcut_spec *s, gcut_status st, gcut_status want, const char *needle, const char *what)
+{
+    const char *m = gcut_spec_errmsg(s);
+    CHECK(st == want && strstr(m, needle) != NULL, "%s: status %d (want %d), message '%s' lacks '%s'",
+          what, st, want, m, needle);
+}
+
+static void test_error_messages(void)
+{
+    const char *spec =
+        "input im : gray\nparam lam : real = 1\nlabels 0..3\n"
+        "data = abs(im - label * 80) * lam\nsmooth = 30 * (a != b)\noutput d = label\n";
+    gcut_spec *s = parse(spec);
+    img I = mkimg(4, 3, 1);
+    gcut_array out;
+    const float *c;
+    const double *w;
+    double v;
+    int lab[12];
+    char buf[8];
+    gcut_diag d;
+    gcut_spec *none = NULL;
+    if (s == NULL) { CHECK(0, "parse"); free(I.v); return; }
+    expect_msg(s, gcut_spec_output(s, 0, NULL, &out), GCUT_EMISUSE, "gcut_spec_output: no result", "output before run");
+    expect_msg(s, gcut_spec_get_labels(s, lab, 12), GCUT_EMISUSE, "get_labels: no result", "labels before run");
+    expect_msg(s, gcut_spec_data_costs(s, &c, NULL, NULL), GCUT_EMISUSE, "data_costs: not built", "costs before build");
+    expect_msg(s, gcut_spec_weights(s, &w, NULL, NULL), GCUT_EMISUSE, "weights: not built", "weights before build");
+    expect_msg(s, gcut_spec_stat(s, 9999, &v), GCUT_EINVAL, "unknown statistic 9999", "bad stat");
+    expect_msg(s, gcut_spec_stat(s, GCUT_SPEC_STAT_ENERGY, NULL), GCUT_EINVAL, "stat: no value", "stat NULL");
+    expect_msg(s, gcut_spec_get_run_option(s, 777, &v), GCUT_EINVAL, "unknown run option 777", "bad run option");
+    expect_msg(s, gcut_spec_input_info(s, 5, NULL, NULL, NULL, NULL), GCUT_ERANGE, "index 5 is outside [0, 1)", "input_info");
+    expect_msg(s, gcut_spec_param_info(s, -1, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL), GCUT_ERANGE,
+               "param_info: index -1", "param_info");
+    expect_msg(s, gcut_spec_output_info(s, 3, NULL, NULL), GCUT_ERANGE, "output_info: index 3", "output_info");
+    expect_msg(s, gcut_spec_describe(s, NULL, 8, NULL), GCUT_EINVAL, "describe: no buffer", "describe");
+    bind(s, "im", &I);
+    CHECK(gcut_spec_run(s, &v) == GCUT_OK, "run: %s", gcut_spec_errmsg(s));
+    expect_msg(s, gcut_spec_get_labels(s, lab, 11), GCUT_EINVAL, "holds 11 labels but the result has 12", "labels size");
+    expect_msg(s, gcut_spec_output(s, 0, "nope", &out), GCUT_EINVAL, "no output 'nope'", "output name");
+    expect_msg(s, gcut_spec_output(s, 4, NULL, &out), GCUT_ERANGE, "index 4", "output index");
+    expect_msg(s, gcut_spec_describe(s, buf, sizeof buf, NULL), GCUT_EOVERFLOW, "the buffer holds 8", "describe short");
+    CHECK(strlen(buf) == 7, "describe cuts the listing at the buffer ('%s')", buf);
+    gcut_spec_free(s);
+    CHECK(gcut_spec_parse(&none, NULL, 5, "x.gce", NULL, &d) == GCUT_EINVAL && strstr(d.msg, "no text") != NULL,
+          "parse(NULL, 5): '%s'", d.msg);
+    CHECK(gcut_spec_parse_file(&none, NULL, NULL, &d) == GCUT_EINVAL && strstr(d.msg, "no path") != NULL,
+          "parse_file(NULL): '%s'", d.msg);
+    free(I.v);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1) rs = (unsigned)atoi(argv[1]);
@@ -546,6 +598,7 @@ int main(int argc, char **argv)
     test_callback_reentry();
     test_oom();
     test_oom_parse_bundled();
+    test_error_messages();
     if (fails) { printf("test_dsl: %d failure(s)\n", fails); return 1; }
     printf("test_dsl: all passed\n");
     return 0;

@@ -85,6 +85,16 @@ static void to_bytes(float *const *views, int n, unsigned char **b)
 }
 
 /* ---- algorithm II ---------------------------------------------------------------- */
+typedef struct { int calls, cancel_at; double last; } prog;
+static int count_progress(void *ud, int cycle, int label, double energy)
+{
+    prog *P = (prog *)ud;
+    (void)cycle; (void)label;
+    P->calls++;
+    P->last = energy;
+    return P->cancel_at > 0 && P->calls >= P->cancel_at;
+}
+
 static void test_kz(float *views[NV], double K, double lambda, int fill)
 {
     gcut_spec *s = load("energies/stereo-kz.gce");
@@ -148,6 +158,22 @@ static void test_kz(float *views[NV], double K, double lambda, int fill)
     CHECK(vis > W * H / 2 && good >= vis * 9 / 10, "kz: %d of %d visible pixels right", good, vis);
     printf("kz K=%g lambda=%g fill=%d: identical to gcut_scene_kz2 (E %.6g, K used %.4g), %d/%d visible right\n",
            K, lambda, fill, e_api, k_api, good, vis);
+    {   /* progress: every expansion move reported; cancelling keeps the best so far */
+        prog P;
+        double e2 = 0;
+        memset(&P, 0, sizeof P);
+        gcut_spec_set_progress(s, count_progress, &P);
+        st = gcut_spec_run(s, &e2);
+        CHECK(st == GCUT_OK && e2 == e_spec && P.calls >= ND && P.last == e_spec,
+              "kz progress: st %d E %g/%g calls %d last %g", st, e2, e_spec, P.calls, P.last);
+        memset(&P, 0, sizeof P);
+        P.cancel_at = 2;
+        st = gcut_spec_run(s, &e2);
+        CHECK(st == GCUT_ECANCELLED && P.calls == 2 && e2 == P.last && e2 >= e_spec &&
+                  strstr(gcut_spec_errmsg(s), "cancelled") != NULL && gcut_spec_output(s, 0, "disparity", &out) == GCUT_OK,
+              "kz cancel: st %d calls %d E %g last %g (%s)", st, P.calls, e2, P.last, gcut_spec_errmsg(s));
+        gcut_spec_set_progress(s, NULL, NULL);
+    }
     gcut_scene_free(sc);
     free(b[0]); free(b[1]);
     gcut_spec_free(s);
@@ -233,6 +259,15 @@ static void test_roy(float *views[NV], const double off[NV], double K)
         P_of(off[v], 1.0, P);
         CHECK(gcut_spec_bind_view(s, "views", v, &a, P) == GCUT_OK, "bind_view: %s", gcut_spec_errmsg(s));
         off2[2 * v] = off[v]; off2[2 * v + 1] = 0;
+    }
+    {   /* roy: one max-flow, reported once */
+        prog P;
+        memset(&P, 0, sizeof P);
+        gcut_spec_set_progress(s, count_progress, &P);
+        st = gcut_spec_run(s, &e_spec);
+        gcut_spec_set_progress(s, NULL, NULL);
+        CHECK(st == GCUT_OK && P.calls == 1 && P.last == e_spec, "roy progress: st %d calls %d last %g E %g",
+              st, P.calls, P.last, e_spec);
     }
     st = gcut_spec_run(s, &e_spec);
     CHECK(st == GCUT_OK, "roy run: %s", gcut_spec_errmsg(s));
@@ -348,6 +383,13 @@ static void test_errors(float *views[NV])
     gcut_spec_bind_view(s, "views", 1, &a, P);
     st = gcut_spec_run(s, NULL);
     CHECK(st == GCUT_EINVAL && has(gcut_spec_errmsg(s), "reference"), "no reference: %d %s", st, gcut_spec_errmsg(s));
+    P_of(0, 1, P);
+    gcut_spec_bind_view(s, "views", 0, &a, P);
+    P_of(3e6, 1, P); /* a baseline the scene models refuse: the message says which view and why */
+    gcut_spec_bind_view(s, "views", 1, &a, P);
+    st = gcut_spec_run(s, NULL);
+    CHECK(st == GCUT_EINVAL && has(gcut_spec_errmsg(s), "view 1: offset") && has(gcut_spec_errmsg(s), "outside [-1e6, 1e6]"),
+          "huge offset: %d %s", st, gcut_spec_errmsg(s));
     a.c = 2;
     CHECK(gcut_spec_bind_view(s, "views", 0, &a, P) == GCUT_EINVAL, "2 channels accepted");
     gcut_spec_free(s);

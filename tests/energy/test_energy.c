@@ -653,6 +653,9 @@ static void test_bad(void)
     /* nothing above changed the (zero) energy */
     memset(xs, 1, sizeof xs);
     CHECK(gcut_energy_evaluate(e, xs, 10, &v) == GCUT_OK && v == 0, "unchanged energy %g", v);
+    xs[7] = 2;
+    CHECK(gcut_energy_evaluate(e, xs, 10, &v) == GCUT_EINVAL && strstr(gcut_energy_errmsg(e), "x7 = 2") != NULL,
+          "evaluate with a 2: %s", gcut_energy_errmsg(e));
     gcut_energy_free(e);
 
     /* the message of the brief, and usability after ENOTREGULAR */

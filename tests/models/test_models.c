@@ -861,12 +861,103 @@ static void test_scene_oom(void)
     CHECK(done && oom > 5, "oom loop: %d failures, completed %d", oom, done);
 }
 
+/* Progress and cancel of the scene runs: the callback sees every move with a
+ * non-increasing energy; the scene refuses changes from inside it; returning
+ * non-zero at the k-th call stops the run with GCUT_ECANCELLED and the best
+ * labeling so far (its energy is the one last reported, checked against the
+ * brute-force evaluation of the thesis' energy). */
+typedef struct { gcut_scene *s; int calls, cancel_at, refused, bad_order; double last; } prog_t;
+static int scene_progress(void *ud, int cycle, int label, double energy)
+{
+    prog_t *P = (prog_t *)ud;
+    int lab[4];
+    (void)cycle; (void)label;
+    if (P->calls > 0 && energy > P->last + 1e-9 * (1 + fabs(P->last))) P->bad_order++;
+    P->last = energy;
+    P->calls++;
+    P->refused += gcut_scene_set_option(P->s, GCUT_SCENE_K, 3) == GCUT_EMISUSE;
+    P->refused += gcut_scene_set_progress(P->s, NULL, NULL) == GCUT_EMISUSE;
+    P->refused += gcut_scene_kz2(P->s, lab, NULL, NULL) == GCUT_EMISUSE;
+    P->refused += gcut_scene_multicam(P->s, lab, NULL) == GCUT_EMISUSE;
+    return P->cancel_at > 0 && P->calls >= P->cancel_at;
+}
+
+static void test_scene_progress(void)
+{
+    int it;
+    for (it = 0; it < 40; it++) {
+        scene_def d = {0};
+        gcut_scene *s;
+        prog_t P;
+        long p, N;
+        int *disp, *lab, full_calls, k;
+        unsigned char *occ, *act, *a12;
+        double e;
+        gcut_status st;
+        d.nv = 2 + it % 2; d.W = irand(6, 12); d.H = irand(2, 5); d.C = 3; d.D = irand(3, 6);
+        d.off[0] = 0; d.off[1] = -1; d.off[2] = -2;
+        random_images(&d, irand(3, 8));
+        N = (long)d.W * d.H;
+        s = make_scene(&d);
+        gcut_scene_set_option(s, GCUT_SCENE_CYCLES, 3);
+        disp = malloc(sizeof(int) * (size_t)N * 3);
+        lab = disp;
+        occ = malloc((size_t)N);
+        act = calloc((size_t)N * d.D, 1);
+        a12 = malloc((size_t)N * 3);
+        for (k = 0; k < 2; k++) {
+            memset(&P, 0, sizeof P);
+            P.s = s;
+            CHECK(gcut_scene_set_progress(s, scene_progress, &P) == GCUT_OK, "set_progress");
+            st = d.nv == 2 ? gcut_scene_kz2(s, disp, occ, &e)
+                 : k == 0  ? gcut_scene_multicam(s, lab, &e) : gcut_scene_multicam12(s, lab, a12, &e);
+            CHECK(st == GCUT_OK && P.calls > 0 && P.bad_order == 0 && P.refused == 4 * P.calls && e == P.last,
+                  "it %d: progress run: st %d calls %d bad order %d refused %d/%d, E %g vs last %g (%s)", it, st,
+                  P.calls, P.bad_order, P.refused, 4 * P.calls, e, P.last, gcut_scene_errmsg(s));
+            full_calls = P.calls;
+            if (full_calls < 2) break;
+            memset(&P, 0, sizeof P);
+            P.s = s;
+            P.cancel_at = irand(1, full_calls - 1);
+            st = d.nv == 2 ? gcut_scene_kz2(s, disp, occ, &e)
+                 : k == 0  ? gcut_scene_multicam(s, lab, &e) : gcut_scene_multicam12(s, lab, a12, &e);
+            CHECK(st == GCUT_ECANCELLED && P.calls == P.cancel_at && e == P.last &&
+                      strstr(gcut_scene_errmsg(s), "cancelled") != NULL,
+                  "it %d: cancel at %d: st %d calls %d E %g last %g (%s)", it, P.cancel_at, st, P.calls, e, P.last,
+                  gcut_scene_errmsg(s));
+            if (d.nv == 2) {
+                memset(act, 0, (size_t)N * d.D);
+                for (p = 0; p < N; p++) if (disp[p] >= 0) act[p * d.D + disp[p]] = 1;
+                CHECK(close_enough(kz2_ref(s, &d, act), e), "it %d: cancelled kz2 energy %g vs %g", it, e,
+                      kz2_ref(s, &d, act));
+            } else if (k == 0) {
+                CHECK(close_enough(mc_ref(s, &d, GCUT_PAIRS_ADJACENT, lab), e),
+                      "it %d: cancelled multicam energy %g vs %g", it, e, mc_ref(s, &d, GCUT_PAIRS_ADJACENT, lab));
+            } else {
+                int pv[16][2], pv0[16], np = n_pairs_ref(&d, GCUT_PAIRS_ADJACENT, pv), j;
+                unsigned char *G = malloc((size_t)np * N * d.D);
+                for (j = 0; j < np; j++) pv0[j] = pv[j][0];
+                act_to_G(&d, np, pv0, lab, a12, G);
+                CHECK(close_enough(m12_ref(s, &d, GCUT_PAIRS_ADJACENT, lab, G), e),
+                      "it %d: cancelled I+II energy %g vs %g", it, e, m12_ref(s, &d, GCUT_PAIRS_ADJACENT, lab, G));
+                free(G);
+            }
+            if (d.nv == 2) break; /* three views: algorithm I, then I+II */
+        }
+        CHECK(gcut_scene_set_progress(s, NULL, NULL) == GCUT_OK, "remove progress");
+        gcut_scene_free(s);
+        free_images(&d);
+        free(disp); free(occ); free(act); free(a12);
+    }
+}
+
 int main(int argc, char **argv)
 {
     int n = argc > 1 ? atoi(argv[1]) : 150;
     rs = argc > 2 ? strtoul(argv[2], NULL, 10) : 12345;
     test_bad();
     test_scene_oom();
+    test_scene_progress();
     test_costs();
     test_kz2_moves(n);
     test_mc_moves(n);

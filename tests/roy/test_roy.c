@@ -164,6 +164,17 @@ static void test_cost(void)
         CHECK(fabs(c2[(2 * W + 3) * 2 + 1] - want) < 1e-3 * (1 + want), "bilinear at s=1.5: %g vs %g",
               c2[(2 * W + 3) * 2 + 1], want);
     }
+    /* values whose variance passes the float range: an error, not +inf costs */
+    {
+        float big0[4] = {0, 0, 0, 0}, big1[4] = {3e38f, -3e38f, 1e30f, 0}, c3[4];
+        const float *bv[2];
+        double off3[4] = {0, 0, -1, 0};
+        gcut_status st;
+        bv[0] = big0; bv[1] = big1;
+        st = gcut_roy_cost_rectified(2, bv, 4, 1, 1, off3, 1, NULL, c3, 4, err, sizeof err);
+        CHECK(st == GCUT_EOVERFLOW && strstr(err, "past the float range") != NULL,
+              "variance past FLT_MAX: status %d, '%s'", st, err);
+    }
     for (v = 0; v < 3; v++) free(im[v]);
     free(cost);
 }
