@@ -105,7 +105,7 @@ GCUT_API const char *gcut_scene_errmsg(const gcut_scene *s);
 GCUT_API gcut_status gcut_scene_set_option(gcut_scene *s, int option, double value);
 GCUT_API gcut_status gcut_scene_stat(const gcut_scene *s, int stat, double *value);
 /* Progress callback of the expansion runs (kz2, multicam, multicam12), as
- * gcut_mrf_set_progress: called after every expansion move with the cycle, the
+ * gcut_mrf_set_progress: called after every expansion move with the cycle (from 1), the
  * label alpha and the energy (never higher than before); returning non-zero
  * cancels the run, which returns GCUT_ECANCELLED with the best labeling so far
  * in its outputs (kz2: occlusions and filling applied to it).  From inside the

@@ -406,7 +406,7 @@ gcut_status gcut_scene_kz2(gcut_scene *s, int *disp, unsigned char *occluded, do
                     last_change = done_at[alpha];
                 }
             }
-            if (gcut__scene_report(s, cyc, alpha, E)) { cancelled = 1; break; }
+            if (gcut__scene_report(s, cyc + 1, alpha, E)) { cancelled = 1; break; }
         }
         s->st_cycles = cyc + 1;
         if (cancelled || !changed || cyc > 100) break;

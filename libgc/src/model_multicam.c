@@ -291,7 +291,7 @@ gcut_status gcut_scene_multicam(gcut_scene *s, int *labels, double *energy)
                 changed = 1;
                 last_change = done_at[alpha];
             }
-            if (gcut__scene_report(s, cyc, alpha, E)) { cancelled = 1; break; }
+            if (gcut__scene_report(s, cyc + 1, alpha, E)) { cancelled = 1; break; }
         }
         s->st_cycles = cyc + 1;
         if (cancelled || !changed || cyc > 100) break;
