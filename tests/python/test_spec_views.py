@@ -194,6 +194,38 @@ def test_stereo_kz_pair_equals_cli(tmp_path):
     assert np.array_equal(lab, cli_lab) and s.energy == cli_e
 
 
+# ---- progress and cancel of the scene models ---------------------------------------------------
+@pytest.mark.skipif(not os.path.exists(MULTICAM), reason="energies/multicam.gce missing")
+@pytest.mark.parametrize("spec", ["kz", "multicam", "multicam12"])
+def test_scene_progress_and_cancel(spec):
+    """Spec.run(progress=...) reaches the scene models: every expansion move is
+    reported with a non-increasing energy, the final one is the run's; returning
+    True cancels with gcut.Cancelled and the best result so far stays readable."""
+    if spec == "kz":
+        views, _ = scene((0, -1), seed=7)
+        path, inputs = KZ, {"left": views[0], "right": views[1]}
+    else:
+        offsets = (1, 0, -1)
+        views, _ = scene(offsets)
+        path, inputs = MULTICAM, {"views": [(im, P(o)) for im, o in zip(views, offsets)]}
+    params = {"disparities": NDISP}
+    if spec == "multicam12":
+        params["algorithm"] = 12
+    seen = []
+    s = gcut.Spec(path)
+    s.run(inputs=inputs, params=params, progress=lambda c, l, e: seen.append((c, l, e)))
+    assert len(seen) >= NDISP and seen[0][0] == 1
+    energies = [e for _, _, e in seen]
+    assert all(b <= a + 1e-9 * (1 + abs(a)) for a, b in zip(energies, energies[1:]))
+    assert energies[-1] == s.energy
+    calls = []
+    with pytest.raises(gcut.Cancelled, match="cancelled"):
+        s.run(progress=lambda c, l, e: calls.append(e) or len(calls) >= 2)
+    assert len(calls) == 2
+    lab = s.get_labels()             # the labeling the cancelled run had reached
+    assert lab.shape == (H, W) and lab.min() >= (-1 if spec == "kz" else 0) and lab.max() < NDISP  # kz: -1 occluded
+
+
 # ---- errors ---------------------------------------------------------------------------------
 @pytest.fixture
 def mc():
