@@ -372,6 +372,15 @@ static void fa_free(void *ud, void *p, size_t n)
     if (p) { f->live -= n; free(p); }
 }
 
+/* An allocator whose allocation number k (from 0) fails; f counts and tracks. */
+static gcut_allocator failing_at(fa_t *f, long k)
+{
+    gcut_allocator a;
+    f->count = 0; f->fail_at = k; f->live = 0;
+    a.alloc = fa_alloc; a.realloc = fa_realloc; a.free = fa_free; a.ud = f;
+    return a;
+}
+
 static void test_oom(void)
 {
     const char *spec =
@@ -392,8 +401,7 @@ static void test_oom(void)
         gcut_status st;
         gcut_array arr;
         double e;
-        f.count = 0; f.fail_at = k; f.live = 0;
-        a.alloc = fa_alloc; a.realloc = fa_realloc; a.free = fa_free; a.ud = &f;
+        a = failing_at(&f, k);
         st = gcut_spec_parse(&s, spec, strlen(spec), "oom.gce", &a, &d);
         if (st == GCUT_OK) {
             arr.w = 6; arr.h = 5; arr.d = 1; arr.c = 3; arr.data = I.v;
@@ -457,8 +465,7 @@ static void test_oom_parse_bundled(void)
             gcut_spec *s = NULL;
             gcut_diag d;
             gcut_status st;
-            f.count = 0; f.fail_at = k; f.live = 0;
-            a.alloc = fa_alloc; a.realloc = fa_realloc; a.free = fa_free; a.ud = &f;
+            a = failing_at(&f, k);
             st = gcut_spec_parse_file(&s, files[f_i], &a, &d);
             if (st == GCUT_OK) {
                 /* a success must be the same spec as an unhindered load (a failed
@@ -482,6 +489,11 @@ static void test_oom_parse_bundled(void)
               files[f_i], done, bad, leaks);
     }
 }
+
+/* A 4x3, 4-label spec the reentry and message tests share. */
+static const char SMALL_SPEC[] =
+    "input im : gray\nparam lam : real = 1\nlabels 0..3\n"
+    "data = abs(im - label * 80) * lam\nsmooth = 30 * (a != b)\noutput d = label\n";
 
 /* A progress callback that tries to change the spec it reports on gets
  * GCUT_EMISUSE from every setter and from run/build (the run holds pointers
@@ -510,10 +522,7 @@ static int reenter(void *ud, int cycle, int label, double e)
 
 static void test_callback_reentry(void)
 {
-    const char *spec =
-        "input im : gray\nparam lam : real = 1\nlabels 0..3\n"
-        "data = abs(im - label * 80) * lam\nsmooth = 30 * (a != b)\noutput d = label\n";
-    gcut_spec *s = parse(spec);
+    gcut_spec *s = parse(SMALL_SPEC);
     img I = mkimg(4, 3, 1);
     reent r;
     double e, e2;
@@ -545,10 +554,7 @@ static void expect_msg(gcut_spec *s, gcut_status st, gcut_status want, const cha
 
 static void test_error_messages(void)
 {
-    const char *spec =
-        "input im : gray\nparam lam : real = 1\nlabels 0..3\n"
-        "data = abs(im - label * 80) * lam\nsmooth = 30 * (a != b)\noutput d = label\n";
-    gcut_spec *s = parse(spec);
+    gcut_spec *s = parse(SMALL_SPEC);
     img I = mkimg(4, 3, 1);
     gcut_array out;
     const float *c;
