@@ -185,6 +185,11 @@ GCUT_API gcut_status gcut_spec_check(gcut_spec *s);
  * and every bound grid input has the same w x h x d as the others
  * ("input 'right' is 450x375x1 but 'left' is 384x288x1"). */
 GCUT_API gcut_status gcut_spec_bind(gcut_spec *s, const char *name, const gcut_array *a);
+/* Forget the array (or camera set) bound to input `name`, or to every input when
+ * name is NULL, with the costs and results built from it: a new set of inputs of
+ * another size can then be bound one by one (a stream whose frame size changes).
+ * GCUT_EINVAL for an unknown name. */
+GCUT_API gcut_status gcut_spec_unbind(gcut_spec *s, const char *name);
 /* Camera sets (multi-view models): view i of input `name`, image + row-major
  * 3x4 projection matrix P.  Views are bound in order 0, 1, 2, ... (binding view
  * i < count again replaces it); all views have the same size and channels (1 or

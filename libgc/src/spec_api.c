@@ -893,6 +893,20 @@ GCUT_API gcut_status gcut_spec_bind(gcut_spec *s, const char *name, const gcut_a
     return GCUT_OK;
 }
 
+GCUT_API gcut_status gcut_spec_unbind(gcut_spec *s, const char *name)
+{
+    int i, found = 0;
+    if (s == NULL) return GCUT_EINVAL;
+    if (s->running) return refuse_running(s, "gcut_spec_unbind");
+    for (i = 0; i < s->n_in; i++)
+        if (name == NULL || strcmp(s->in[i].name, name) == 0) found = 1;
+    if (!found) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "unbind: unknown input '%s'", name);
+    drop_built(s);
+    for (i = 0; i < s->n_in; i++)
+        if (name == NULL || strcmp(s->in[i].name, name) == 0) free_input_data(s, &s->in[i]);
+    return GCUT_OK;
+}
+
 GCUT_API gcut_status gcut_spec_bind_view(gcut_spec *s, const char *name, int view,
                                          const gcut_array *image, const double P[12])
 {

@@ -592,6 +592,33 @@ static void test_error_messages(void)
     free(I.v);
 }
 
+/* Unbinding: a two-input spec bound at one size takes a pair of another size
+ * only after gcut_spec_unbind (bind checks each new input against the other's
+ * old size); the run then uses the new pair. */
+static void test_unbind(void)
+{
+    const char *spec = "input l : gray\ninput r : gray\nlabels 0..2\n"
+                       "data = abs(l - r - label)\nsmooth = a != b\n";
+    gcut_spec *s = parse(spec);
+    img A = mkimg(4, 3, 1), B = mkimg(4, 3, 1), C = mkimg(6, 2, 1), D = mkimg(6, 2, 1);
+    gcut_array out;
+    double e;
+    if (s == NULL) { CHECK(0, "parse"); return; }
+    CHECK(bind(s, "l", &A) == GCUT_OK && bind(s, "r", &B) == GCUT_OK, "bind 4x3");
+    CHECK(gcut_spec_run(s, &e) == GCUT_OK, "run 4x3: %s", gcut_spec_errmsg(s));
+    CHECK(bind(s, "l", &C) == GCUT_EINVAL, "a 6x2 input next to a 4x3 one is refused");
+    expect_msg(s, gcut_spec_unbind(s, "nope"), GCUT_EINVAL, "unknown input 'nope'", "unbind unknown");
+    CHECK(gcut_spec_unbind(s, NULL) == GCUT_OK, "unbind all: %s", gcut_spec_errmsg(s));
+    CHECK(gcut_spec_output(s, 0, "label", &out) == GCUT_EMISUSE, "results dropped with the inputs");
+    CHECK(gcut_spec_run(s, &e) == GCUT_EMISUSE, "run with nothing bound");
+    CHECK(bind(s, "l", &C) == GCUT_OK && bind(s, "r", &D) == GCUT_OK, "bind 6x2: %s", gcut_spec_errmsg(s));
+    CHECK(gcut_spec_run(s, &e) == GCUT_OK && gcut_spec_output(s, 0, "label", &out) == GCUT_OK &&
+              out.w == 6 && out.h == 2, "run 6x2: %s", gcut_spec_errmsg(s));
+    CHECK(gcut_spec_unbind(s, "r") == GCUT_OK && gcut_spec_run(s, &e) == GCUT_EMISUSE, "unbind one");
+    gcut_spec_free(s);
+    free(A.v); free(B.v); free(C.v); free(D.v);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1) rs = (unsigned)atoi(argv[1]);
@@ -605,6 +632,7 @@ int main(int argc, char **argv)
     test_oom();
     test_oom_parse_bundled();
     test_error_messages();
+    test_unbind();
     if (fails) { printf("test_dsl: %d failure(s)\n", fails); return 1; }
     printf("test_dsl: all passed\n");
     return 0;
