@@ -317,6 +317,12 @@ public:
             return false;
         }
         double t0 = now_s();
+        // each frame's images are bound together: without this, a frame of another
+        // size than the last one failed against the last frame's other image
+        if (gcut_spec_unbind(s_, nullptr) != GCUT_OK) {
+            err = gcut_spec_errmsg(s_);
+            return false;
+        }
         for (size_t i = 0; i < images.size(); i++) {
             std::vector<float> &buf = bufs_[i];
             int c = kinds_[i] == GCUT_SPEC_IN_RGB ? 3 : 1;
@@ -413,9 +419,26 @@ public:
             out.params.emplace_back(name, v);
         }
         double sc = 1;
-        out.scale = gcut_spec_get_param(s_, "scale", &sc) == GCUT_OK ? (float)sc : 1.0f;
-        out.quantity = "disparity";
-        out.units = "pixels";
+        if (gcut_spec_get_param(s_, "scale", &sc) == GCUT_OK) {
+            // the stereo specs: the label map in pixels of disparity, gcut run writes
+            // it times their 'scale' parameter
+            out.scale = (float)sc;
+            out.quantity = "disparity";
+            out.units = "pixels";
+        } else {
+            // any other spec: its first output, exactly what gcut run writes
+            const char *oname = nullptr;
+            gcut_array o;
+            if (gcut_spec_output_count(s_) > 0 &&
+                gcut_spec_output_info(s_, 0, &oname, nullptr) == GCUT_OK &&
+                gcut_spec_output(s_, 0, nullptr, &o) == GCUT_OK && (size_t)o.w * o.h == n) {
+                out.map.assign(o.data, o.data + n);
+                out.quantity = oname;
+            } else
+                out.quantity = "label";
+            out.units = "";
+            out.scale = 1.0f;
+        }
         out.energy = e;
         out.warm_start = warmed;
         double v = 0;

@@ -283,7 +283,8 @@ using FramePtr = std::unique_ptr<Frame>;
 class FrameQueue {
 public:
     FrameQueue(Policy p, size_t cap) : pol_(p), cap_(p == Policy::KeepLatest ? 1 : cap) {}
-    // Returns the number of frames dropped to make room.
+    // Returns the number of frames dropped to make room, or -1 when the frame was
+    // not queued (block policy, shutting down while waiting for room).
     long push(FramePtr f)
     {
         std::unique_lock<std::mutex> lk(m_);
@@ -291,7 +292,7 @@ public:
         if (pol_ == Policy::Block) {
             while (q_.size() >= cap_ && !stopping())
                 nonfull_.wait_for(lk, std::chrono::milliseconds(100));
-            if (stopping()) return 0;
+            if (stopping()) return -1;
         } else {
             while (q_.size() >= cap_) { q_.pop_front(); dropped++; }
         }
@@ -299,10 +300,14 @@ public:
         nonempty_.notify_one();
         return dropped;
     }
+    // nullptr after timeout_ms, or at once after wake()
     FramePtr pop(int timeout_ms)
     {
         std::unique_lock<std::mutex> lk(m_);
-        if (q_.empty()) nonempty_.wait_for(lk, std::chrono::milliseconds(timeout_ms));
+        if (q_.empty() && !woken_)
+            nonempty_.wait_for(lk, std::chrono::milliseconds(timeout_ms),
+                               [this] { return !q_.empty() || woken_; });
+        woken_ = false;
         if (q_.empty()) return nullptr;
         FramePtr f = std::move(q_.front());
         q_.pop_front();
@@ -315,10 +320,18 @@ public:
         return q_.size();
     }
     size_t capacity() const { return cap_; }
+    // Makes a waiting pop() return now (a parameter change to apply while idle).
+    void wake()
+    {
+        std::lock_guard<std::mutex> lk(m_);
+        woken_ = true;
+        nonempty_.notify_one();
+    }
 
 private:
     Policy pol_;
     size_t cap_;
+    bool woken_ = false;
     std::mutex m_;
     std::condition_variable nonempty_, nonfull_;
     std::deque<FramePtr> q_;
@@ -332,6 +345,9 @@ struct Stream {
     std::unique_ptr<gcs::Compute> compute;
     std::unique_ptr<FrameQueue> queue;
     std::atomic<long> received{0}, done{0}, dropped{0}, other{0}, bad{0};
+    std::atomic<long> failed{0};         // received frames whose decode or run failed
+    std::atomic<long> refused{0};        // received, not queued (block policy at shutdown)
+    std::atomic<bool> source_failed{false}; // a files/video source could not be read
     std::atomic<bool> input_done{false};
     std::atomic<bool> busy{false};
     std::mutex pend_m;
@@ -535,6 +551,18 @@ void on_frame(const lcm_recv_buf_t *rbuf, const char *channel, void *ud)
                       std::to_string(im.height), f.frame_id, channel);
             return;
         }
+        if (bpp == 0 && (long)im.width * im.height > s.o.max_bytes) {
+            bad_input(s, "size", fid + names[k] + ": a " + std::to_string(im.width) + "x" +
+                      std::to_string(im.height) + " " + im.encoding + " image decodes to more "
+                      "pixels than --max-bytes (" + std::to_string(s.o.max_bytes) + ") allows",
+                      f.frame_id, channel);
+            return;
+        }
+        if (bpp == 2 && im.stride % 2 != 0) {
+            bad_input(s, "size", fid + names[k] + ": gray16 stride " + std::to_string(im.stride) +
+                      " is odd (rows of 16-bit samples start at even byte offsets)", f.frame_id, channel);
+            return;
+        }
         if (bpp > 0) {
             long row = (long)im.width * bpp;
             long need = (long)im.stride * (im.height - 1) + row;
@@ -564,7 +592,8 @@ void on_frame(const lcm_recv_buf_t *rbuf, const char *channel, void *ud)
         }
     s.received++;
     long d = s.queue->push(std::move(fr));
-    if (d) s.dropped += d;
+    if (d < 0) s.refused++;
+    else if (d) s.dropped += d;
 }
 
 void on_param(const lcm_recv_buf_t *rbuf, const char *channel, void *ud)
@@ -591,6 +620,7 @@ void on_param(const lcm_recv_buf_t *rbuf, const char *channel, void *ud)
         }
         s.pending.emplace_back(p.seq, l);
     }
+    if (s.queue) s.queue->wake();    // an idle compute thread applies it now
     if (flood)
         send_status(s, gcut_msgs::status_t::WARNING, "param",
                     "more than 64 parameter changes pending: the oldest was discarded", p.seq,
@@ -598,11 +628,49 @@ void on_param(const lcm_recv_buf_t *rbuf, const char *channel, void *ud)
 }
 
 // ---- decoding images ----------------------------------------------------------
+// Width and height from a PNG's IHDR or a JPEG's SOF marker, without decoding;
+// false if the bytes do not say (then the decoder decides).  Lets a compressed
+// image whose size disagrees with its header be refused before it is expanded
+// (a 250 KB PNG can decode to gigabytes).
+bool peek_dims(const std::vector<unsigned char> &b, long *w, long *h)
+{
+    static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    size_t n = b.size(), i;
+    if (n >= 24 && std::memcmp(b.data(), png, 8) == 0 && std::memcmp(b.data() + 12, "IHDR", 4) == 0) {
+        *w = ((long)b[16] << 24) | ((long)b[17] << 16) | ((long)b[18] << 8) | b[19];
+        *h = ((long)b[20] << 24) | ((long)b[21] << 16) | ((long)b[22] << 8) | b[23];
+        return true;
+    }
+    if (n < 4 || b[0] != 0xFF || b[1] != 0xD8) return false;
+    for (i = 2; i + 9 < n;) {              // JPEG markers: FF xx, length (big endian)
+        if (b[i] != 0xFF) return false;
+        unsigned m = b[i + 1];
+        if (m == 0xFF) { i++; continue; }  // fill byte
+        if (m == 0xD8 || m == 0x01 || (m >= 0xD0 && m <= 0xD7)) { i += 2; continue; }
+        size_t len = ((size_t)b[i + 2] << 8) | b[i + 3];
+        if (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC) {
+            *h = ((long)b[i + 5] << 8) | b[i + 6];
+            *w = ((long)b[i + 7] << 8) | b[i + 8];
+            return true;
+        }
+        if (len < 2) return false;
+        i += 2 + len;
+    }
+    return false;
+}
+
 bool decode_image(InImage &im, cv::Mat &out, std::string &err)
 {
     if (!im.mat.empty()) { out = im.mat; return true; }
     const std::string &e = im.encoding;
     if (e == "png" || e == "jpeg") {
+        long pw, ph;
+        if (peek_dims(im.bytes, &pw, &ph) && (pw != im.width || ph != im.height)) {
+            err = im.camera + ": " + e + " data is " + std::to_string(pw) + "x" + std::to_string(ph) +
+                  ", header says " + std::to_string(im.width) + "x" + std::to_string(im.height) +
+                  " (not decoded)";
+            return false;
+        }
         cv::Mat m = cv::imdecode(im.bytes, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
         if (m.empty()) { err = im.camera + ": cannot decode " + e + " data"; return false; }
         if (m.cols != im.width || m.rows != im.height) {
@@ -653,6 +721,84 @@ void apply_pending(Stream &s)
     }
 }
 
+// One frame: decode, run, publish.  Returns false after reporting a failure.
+bool compute_frame(Stream &s, Frame *f)
+{
+    double t0 = mono_s(), c0 = thread_cpu_s();
+    int64_t w0 = now_us();
+    std::vector<cv::Mat> imgs(f->images.size());
+    std::string err;
+    bool ok = true;
+    for (size_t i = 0; i < imgs.size() && ok; i++) ok = decode_image(f->images[i], imgs[i], err);
+    if (!ok) {
+        bad_input(s, "image", "frame " + std::to_string(f->frame_id) + ": " + err,
+                  f->frame_id, s.o.in);
+        return false;
+    }
+    double t1 = mono_s();
+    double c1 = thread_cpu_s();
+    gcs::ComputeResult r;
+    if (!s.compute->run(imgs, s.o.warm, r, err)) {
+        bad_input(s, "compute", "frame " + std::to_string(f->frame_id) + ": " + err,
+                  f->frame_id, s.o.in);
+        return false;
+    }
+    double t2 = mono_s();
+    double c2 = thread_cpu_s();
+    std::string note = s.compute->take_notice();
+    if (!note.empty()) send_status(s, gcut_msgs::status_t::INFO, "warm-start", note, f->frame_id);
+    gcut_msgs::result_t m;
+    m.frame_id = f->frame_id;
+    m.timestamp_us = f->timestamp_us;
+    m.input_publish_us = f->publish_us;
+    m.receive_us = f->receive_us;
+    m.spec = s.compute->spec_name();
+    m.worker = s.o.worker;
+    m.n_workers = s.o.n_workers;
+    m.width = r.width;
+    m.height = r.height;
+    m.quantity = r.quantity;
+    m.units = r.units;
+    m.scale = r.scale;
+    m.n_pixels = r.width * r.height;
+    m.map = std::move(r.map);
+    m.valid.assign(r.valid.begin(), r.valid.end());
+    m.energy = r.energy;
+    m.warm_start = r.warm_start;
+    m.seconds_decode = t1 - t0;
+    m.seconds_compute = t2 - t1;
+    m.cpu_seconds_compute = c2 - c1;
+    m.seconds_costs = r.t_costs;
+    m.seconds_optimize = r.t_optimize;
+    m.moves = r.moves;
+    m.start_energy = r.warm_start ? r.start_energy : std::nan("");
+    m.n_params = (int32_t)r.params.size();
+    for (auto &kv : r.params) {
+        m.param_names.push_back(kv.first);
+        m.param_values.push_back(kv.second);
+    }
+    double c3 = thread_cpu_s();
+    m.publish_us = now_us();
+    m.seconds_total = (m.publish_us - f->receive_us) * 1e-6;
+    std::vector<unsigned char> buf = encode(m);
+    double c4 = thread_cpu_s();
+    publish_raw(s, s.o.out, buf);
+    double c5 = thread_cpu_s(), t5 = mono_s();
+    if (s.o.profile) {
+        std::lock_guard<std::mutex> lk(s.lat_m);
+        if (s.prof.size() < 100000)
+            s.prof.push_back({c1 - c0, r.t_convert, r.t_costs, r.t_optimize, r.t_run_other,
+                              r.t_outputs, c3 - c2, c4 - c3, c5 - c4, c5 - c0, t5 - t0,
+                              (w0 - f->receive_us) * 1e-6,
+                              (f->receive_us - f->publish_us) * 1e-6, (double)r.moves});
+    }
+    {
+        std::lock_guard<std::mutex> lk(s.lat_m);
+        if (s.lat_ms.size() < 100000) s.lat_ms.push_back(m.seconds_total * 1e3);
+    }
+    return true;
+}
+
 void compute_loop(Stream &s)
 {
     while (!stopping()) {
@@ -662,80 +808,21 @@ void compute_loop(Stream &s)
             if (s.input_done && s.queue->depth() == 0) break;
             continue;
         }
+        apply_pending(s);   // changes that arrived while pop() waited apply to this frame
         s.busy = true;
-        double t0 = mono_s(), c0 = thread_cpu_s();
-        int64_t w0 = now_us();
-        std::vector<cv::Mat> imgs(f->images.size());
-        std::string err;
-        bool ok = true;
-        for (size_t i = 0; i < imgs.size() && ok; i++) ok = decode_image(f->images[i], imgs[i], err);
+        bool ok = false;
+        try {
+            ok = compute_frame(s, f.get());
+        } catch (const std::exception &e) {
+            // OpenCV and the standard library throw (cv::Exception, std::bad_alloc):
+            // the frame is lost, the process carries on
+            bad_input(s, "compute", "frame " + std::to_string(f->frame_id) + ": " + e.what(),
+                      f->frame_id, s.o.in);
+        }
         if (!ok) {
-            bad_input(s, "image", "frame " + std::to_string(f->frame_id) + ": " + err,
-                      f->frame_id, s.o.in);
+            s.failed++;
             s.busy = false;
             continue;
-        }
-        double t1 = mono_s();
-        double c1 = thread_cpu_s();
-        gcs::ComputeResult r;
-        if (!s.compute->run(imgs, s.o.warm, r, err)) {
-            bad_input(s, "compute", "frame " + std::to_string(f->frame_id) + ": " + err,
-                      f->frame_id, s.o.in);
-            s.busy = false;
-            continue;
-        }
-        double t2 = mono_s();
-        double c2 = thread_cpu_s();
-        std::string note = s.compute->take_notice();
-        if (!note.empty()) send_status(s, gcut_msgs::status_t::INFO, "warm-start", note, f->frame_id);
-        gcut_msgs::result_t m;
-        m.frame_id = f->frame_id;
-        m.timestamp_us = f->timestamp_us;
-        m.input_publish_us = f->publish_us;
-        m.receive_us = f->receive_us;
-        m.spec = s.compute->spec_name();
-        m.worker = s.o.worker;
-        m.n_workers = s.o.n_workers;
-        m.width = r.width;
-        m.height = r.height;
-        m.quantity = r.quantity;
-        m.units = r.units;
-        m.scale = r.scale;
-        m.n_pixels = r.width * r.height;
-        m.map = std::move(r.map);
-        m.valid.assign(r.valid.begin(), r.valid.end());
-        m.energy = r.energy;
-        m.warm_start = r.warm_start;
-        m.seconds_decode = t1 - t0;
-        m.seconds_compute = t2 - t1;
-        m.cpu_seconds_compute = c2 - c1;
-        m.seconds_costs = r.t_costs;
-        m.seconds_optimize = r.t_optimize;
-        m.moves = r.moves;
-        m.start_energy = r.warm_start ? r.start_energy : std::nan("");
-        m.n_params = (int32_t)r.params.size();
-        for (auto &kv : r.params) {
-            m.param_names.push_back(kv.first);
-            m.param_values.push_back(kv.second);
-        }
-        double c3 = thread_cpu_s();
-        m.publish_us = now_us();
-        m.seconds_total = (m.publish_us - f->receive_us) * 1e-6;
-        std::vector<unsigned char> buf = encode(m);
-        double c4 = thread_cpu_s();
-        publish_raw(s, s.o.out, buf);
-        double c5 = thread_cpu_s(), t5 = mono_s();
-        if (s.o.profile) {
-            std::lock_guard<std::mutex> lk(s.lat_m);
-            if (s.prof.size() < 100000)
-                s.prof.push_back({c1 - c0, r.t_convert, r.t_costs, r.t_optimize, r.t_run_other,
-                                  r.t_outputs, c3 - c2, c4 - c3, c5 - c4, c5 - c0, t5 - t0,
-                                  (w0 - f->receive_us) * 1e-6,
-                                  (f->receive_us - f->publish_us) * 1e-6, (double)r.moves});
-        }
-        {
-            std::lock_guard<std::mutex> lk(s.lat_m);
-            if (s.lat_ms.size() < 100000) s.lat_ms.push_back(m.seconds_total * 1e3);
         }
         long d = ++s.done;
         s.busy = false;
@@ -810,7 +897,8 @@ void push_source_frame(Stream &s, int64_t id, std::vector<cv::Mat> mats)
     if (s.o.n_workers > 1 && id % s.o.n_workers != s.o.worker) { s.other++; return; }
     s.received++;
     long d = s.queue->push(std::move(fr));
-    if (d) s.dropped += d;
+    if (d < 0) s.refused++;
+    else if (d) s.dropped += d;
 }
 
 // Lists, for each spec input, its image files; false + err if impossible.
@@ -875,6 +963,7 @@ void video_source_loop(Stream &s, std::string path)
     for (auto &c : caps)
         if (!c->isOpened()) {
             send_status(s, gcut_msgs::status_t::ERROR, "source", "cannot open video " + path);
+            s.source_failed = true;
             s.input_done = true;
             return;
         }
@@ -932,6 +1021,13 @@ int main(int argc, char **argv)
     std::string kind = s.o.source.substr(0, s.o.source.find(':'));
     if (!lcm_source && kind != "files" && kind != "dir" && kind != "video") {
         std::fprintf(stderr, "gcut-stream: unknown --source '%s'\n", s.o.source.c_str());
+        return 2;
+    }
+    if (lcm_source && s.o.lcm_url.compare(0, 7, "file://") == 0 && s.o.lcm_out_url.empty() &&
+        s.o.lcm_url.find("mode=w") == std::string::npos && s.o.lcm_url.find("mode=a") == std::string::npos) {
+        std::fprintf(stderr, "gcut-stream: --lcm '%s' reads a log: give --lcm-out URL for the results "
+                     "and statuses (they cannot be published into a log opened for reading)\n",
+                     s.o.lcm_url.c_str());
         return 2;
     }
     s.lin = lcm_create(s.o.lcm_url.empty() ? nullptr : s.o.lcm_url.c_str());
@@ -999,19 +1095,25 @@ int main(int argc, char **argv)
     worker.join();
     if (source.joinable()) source.join();
     apply_pending(s);
-    size_t left = s.queue->depth();
+    // received = done + dropped + failed + left (queued, or refused by a full block
+    // queue while stopping)
+    size_t left = s.queue->depth() + (size_t)s.refused;
+    bool at_limit = s.o.max_frames > 0 && s.done >= s.o.max_frames;
     std::string why = g_signal ? std::string("signal ") + std::to_string((int)g_signal)
-                               : s.input_done ? "end of input" : "frame limit reached";
+                      : at_limit ? "frame limit reached"
+                      : s.source_failed ? "source failed" : "end of input";
     send_status(s, gcut_msgs::status_t::INFO, "shutdown",
-                why + "; " + std::to_string(left) + " queued frame(s) not computed");
+                why + "; " + std::to_string(left) + " queued frame(s) not computed; " +
+                    std::to_string((long)s.failed) + " frame(s) failed");
     if (sub_in) lcm_unsubscribe(s.lin, sub_in);
     lcm_unsubscribe(s.lin, sub_par);
     if (s.lout != s.lin) lcm_destroy(s.lout);
     lcm_destroy(s.lin);
     if (s.o.profile) print_profile(s);
     if (!s.o.quiet)
-        std::fprintf(stderr, "gcut-stream: %s; received=%ld done=%ld dropped=%ld other=%ld bad=%ld\n",
-                     why.c_str(), (long)s.received, (long)s.done, (long)s.dropped, (long)s.other,
-                     (long)s.bad);
-    return 0;
+        std::fprintf(stderr, "gcut-stream: %s; received=%ld done=%ld dropped=%ld failed=%ld "
+                     "left=%ld other=%ld bad=%ld\n",
+                     why.c_str(), (long)s.received, (long)s.done, (long)s.dropped, (long)s.failed,
+                     (long)left, (long)s.other, (long)s.bad);
+    return s.source_failed ? 1 : 0;
 }

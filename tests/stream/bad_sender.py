@@ -121,6 +121,36 @@ def main():
     neg = bytearray(data)
     neg[8 + 24:8 + 28] = struct.pack(">i", -5)
     send("GCUT_FRAME", bytes(neg), "decode")
+    # 8. gray16 rows at an odd stride (OpenCV would throw; the process used to abort)
+    im = C.make_image(r, "right", bad_id, "gray8")
+    g16 = np.zeros((h, 2 * w + 1), np.uint8)
+    im.encoding, im.stride = "gray16", 2 * w + 1
+    im.data = g16.tobytes()
+    im.size = len(im.data)
+    lim = C.make_image(l, "left", bad_id, "gray8")
+    lim.encoding, lim.stride = "gray16", 2 * w + 1
+    lim.data, lim.size = im.data, im.size
+    send("GCUT_FRAME", frame(bad_id, [lim, im]).encode(), "size")
+    # 9. a jpeg whose own header disagrees with the frame's (refused before decoding)
+    im = C.make_image(r, "right", bad_id, "jpeg")
+    im.height -= 1
+    send("GCUT_FRAME", frame(bad_id, [C.make_image(l, "left", bad_id, "jpeg"), im]).encode(), "image")
+    # 10. a png claiming more pixels than --max-bytes allows
+    im = C.make_image(r, "right", bad_id, "png")
+    im.width = im.height = 30000
+    send("GCUT_FRAME", frame(bad_id, [C.make_image(l, "left", bad_id, "png"), im]).encode(), "size")
+    # 11. a valid frame of another size than the others (the previous frame's
+    # inputs used to stay bound and fail it), then the usual size again
+    other = C.crops(L, R, 16, w - 8, h - 6, step=11)[0]
+    fid = state["id"]
+    state["id"] += 1
+    if not a.count_only:
+        Image.fromarray(other[0]).save(os.path.join(a.save, "left_%05d.png" % fid))
+        Image.fromarray(other[1]).save(os.path.join(a.save, "right_%05d.png" % fid))
+        lc.publish("GCUT_FRAME", C.make_frame(fid, [C.make_image(other[0], "left", fid, "rgb8"),
+                                                   C.make_image(other[1], "right", fid, "rgb8")]).encode())
+        time.sleep(a.gap)
+    good()
     print("valid=%d" % state["id"])
     print("expect=" + ",".join(expect))
     return 0
