@@ -2,6 +2,7 @@
 #include "cli_util.hpp"
 
 #include <cerrno>
+#include <sys/stat.h>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -47,13 +48,28 @@ std::string read_file(const std::string &path) {
     return out;
 }
 
+// Writes data to path.  A regular file (or a new one) is written next to it as
+// path.partial and renamed over it only when complete, so a full disk leaves the
+// old file (or none), not a truncated one; devices, pipes and symlinks are
+// written in place.  The error names the failing call's errno (fclose's too:
+// buffered data reaches the disk there).
 void write_file(const std::string &path, const std::string &data) {
-    std::FILE *f = std::fopen(path.c_str(), "wb");
+    struct stat st;
+    bool direct = lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
+    std::string tmp = direct ? path : path + ".partial";
+    std::FILE *f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw Error("cannot write '" + path + "': " + std::strerror(errno));
+    errno = 0;
     size_t n = std::fwrite(data.data(), 1, data.size(), f);
-    int e = errno;
-    if (std::fclose(f) != 0 || n != data.size())
-        throw Error("cannot write '" + path + "': " + std::strerror(e ? e : EIO));
+    int e = n != data.size() ? errno : 0;
+    if (std::fflush(f) != 0 && e == 0) e = errno ? errno : EIO;
+    if (std::fclose(f) != 0 && e == 0) e = errno ? errno : EIO;
+    if (e == 0 && n != data.size()) e = EIO;
+    if (e == 0 && !direct && std::rename(tmp.c_str(), path.c_str()) != 0) e = errno;
+    if (e != 0) {
+        if (!direct) std::remove(tmp.c_str());
+        throw Error("cannot write '" + path + "': " + std::strerror(e));
+    }
 }
 
 long parse_long(const std::string &opt, const std::string &v, long lo, long hi) {

@@ -73,6 +73,9 @@ inline bool sample(const Array &a, double u, double v, float *out) {
 }
 
 Array resize_array(const Array &a, double s) {
+    if (std::lround(a.w * s) < 1 || std::lround(a.h * s) < 1)
+        throw UsageError("--scale " + std::to_string(s) + " makes the " + std::to_string(a.w) + "x" +
+                         std::to_string(a.h) + " images empty");
     cv::Mat m((int)a.h, (int)a.w, CV_MAKETYPE(CV_32F, a.c), const_cast<float *>(a.data.data()));
     cv::Mat r;
     cv::resize(m, r, cv::Size(), s, s, s < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
@@ -157,7 +160,10 @@ int cmd_roy(const Args &a) {
         else if (s == "--far") zfar = parse_double("--far", value("--far"));
         else if (s == "--steps") steps = value("--steps");
         else if (s == "--scale") scale = parse_double("--scale", value("--scale"));
-        else if (s == "--smoothness") K = parse_double("--smoothness", value("--smoothness"));
+        else if (s == "--smoothness") {
+            K = parse_double("--smoothness", value("--smoothness"));
+            if (!(K >= 0)) throw UsageError("--smoothness must be >= 0 (leave it out for the default)");
+        }
         else if (s == "--box") {
             if (i + 6 >= a.size()) throw UsageError("--box needs X0 Y0 Z0 X1 Y1 Z1");
             for (int k = 0; k < 3; ++k) box0(k) = parse_double("--box", a[++i]);
@@ -184,6 +190,10 @@ int cmd_roy(const Args &a) {
     std::vector<int> use;
     if (!views_opt.empty()) {
         use = parse_index_list("--views", views_opt, nv);
+        for (size_t i = 0; i < use.size(); ++i)
+            for (size_t j = 0; j < i; ++j)
+                if (use[i] == use[j])
+                    throw UsageError("--views: view " + std::to_string(use[i]) + " is listed twice");
         use.erase(std::remove(use.begin(), use.end(), ref), use.end());
     } else {
         std::vector<std::pair<double, int>> dist;

@@ -78,8 +78,18 @@ Array keep_channel0(const Array &a) {
     return b;
 }
 
+// Channel counts a gray or rgb input accepts: 1 gray, 2 gray + alpha, 3 RGB,
+// 4 RGBA (alpha ignored); anything else (e.g. a 5-component NIfTI) is refused.
+static void check_channels(const Array &a) {
+    if (a.c < 1 || a.c > 4)
+        throw Error(std::to_string(a.c) + "-channel data: an image input takes 1 (gray), 2 (gray + "
+                    "alpha), 3 (RGB) or 4 (RGBA) channels");
+}
+
 Array to_gray(const Array &a) {
     if (a.c == 1) return a;
+    check_channels(a);
+    if (a.c == 2) return keep_channel0(a);   // gray + alpha
     Array b = a;
     b.c = 1;
     b.data.resize(a.sites());
@@ -96,11 +106,17 @@ Array to_gray(const Array &a) {
 
 Array to_rgb(const Array &a) {
     if (a.c == 3) return a;
+    check_channels(a);
     Array b = a;
     b.c = 3;
     b.data.resize(a.sites() * 3);
-    for (size_t i = 0; i < a.sites(); ++i)
-        b.data[i * 3] = b.data[i * 3 + 1] = b.data[i * 3 + 2] = a.data[i * a.c];
+    for (size_t i = 0; i < a.sites(); ++i) {
+        const float *p = &a.data[i * a.c];
+        if (a.c == 4) {                 // RGBA: drop alpha
+            b.data[i * 3] = p[0]; b.data[i * 3 + 1] = p[1]; b.data[i * 3 + 2] = p[2];
+        } else                          // gray (+ alpha): replicated
+            b.data[i * 3] = b.data[i * 3 + 1] = b.data[i * 3 + 2] = p[0];
+    }
     return b;
 }
 

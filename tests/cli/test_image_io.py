@@ -252,6 +252,16 @@ def test_unreadable_and_unwritable(gcut, tmp_path):
     vol.write_bytes(nifti_bytes(np.ones((3, 3, 3)), 2))
     r = gcut("convert", vol, tmp_path / "v.png")
     assert r.rc == 1 and ".nii" in r.err
+    # a full device: the error is the write's (fclose's), not a stale errno
+    if os.path.exists("/dev/full"):
+        os.symlink("/dev/full", str(tmp_path / "full.png"))
+        r = gcut("convert", gt, tmp_path / "full.png")
+        assert r.rc == 1 and "No space left on device" in r.err, r.err
+    # a complete write replaces the file and leaves no temporary behind
+    (tmp_path / "old.png").write_bytes(b"old")
+    assert gcut("convert", gt, tmp_path / "old.png").rc == 0
+    assert (tmp_path / "old.png").read_bytes()[:4] == b"\x89PNG"
+    assert not (tmp_path / "old.png.partial").exists()
 
 
 def test_jpeg_read(gcut, tmp_path):
@@ -263,3 +273,33 @@ def test_jpeg_read(gcut, tmp_path):
     got, info = values(tmp_path / "a.jpg")
     assert info["c"] == "3" and info["bits"] == "8"
     assert np.abs(got.reshape(want.shape) - want).max() <= 2
+
+
+@pytest.mark.parametrize("channels", [2, 4, 5])
+def test_nifti_channels_as_image_input(gcut, tmp_path, channels):
+    """A NIfTI image with 2 (gray + alpha) or 4 (RGBA) components is read as an
+    image input from its gray / RGB channels; 5 components are refused with a
+    message.  (to_gray took any count other than 1 for RGB and read past the
+    end of the array: ASan heap-buffer-overflow.)"""
+    rng = np.random.default_rng(channels)
+    w, h = 12, 8
+    chans = rng.integers(0, 256, size=(channels, w, h)).astype(np.float64)
+    raw = bytearray(nifti_bytes(np.stack(list(chans), axis=2), 2))  # x, y, then one plane per channel
+    struct.pack_into("<8h", raw, 40, 5, w, h, 1, 1, channels, 1, 1)
+    p = tmp_path / "c.nii"
+    p.write_bytes(bytes(raw))
+    spec = os.path.join(REPO, "energies", "restore-potts.gce")
+    r = gcut("run", spec, "image=%s" % p, "-o", tmp_path / "o.png")
+    if channels == 5:
+        assert r.rc != 0 and "5-channel data" in r.err, r.err
+        return
+    assert r.rc == 0, r.err
+    if channels == 2:
+        ref = chans[0]
+    else:   # BT.601 luma of R, G, B, rounded as OpenCV does
+        ref = np.round(0.299 * chans[0] + 0.587 * chans[1] + 0.114 * chans[2])
+    q = tmp_path / "g.nii"
+    q.write_bytes(nifti_bytes(ref[:, :, None], 2))
+    r2 = gcut("run", spec, "image=%s" % q, "-o", tmp_path / "o2.png")
+    assert r2.rc == 0, r2.err
+    assert (np.asarray(Image.open(tmp_path / "o.png")) == np.asarray(Image.open(tmp_path / "o2.png"))).all()

@@ -161,3 +161,22 @@ def test_roy_errors(gcut, tmp_path):
     assert r.rc == 2 and "--near" in r.err
     r = gcut("roy", tmp_path / "two.txt", "--near", 1, "--far", 2, "-o", tmp_path / "d.pfm")
     assert r.rc == 1 and "a.png" in r.err
+
+
+def test_roy_argument_errors(gcut, tmp_path):
+    """--smoothness < 0 is refused (it silently became the default), a --scale that
+    empties the images names the option (it was OpenCV's assertion text), and a
+    view listed twice in --views is refused (it was used twice)."""
+    im = np.zeros((12, 16, 3), np.uint8)
+    for name in ("a", "b", "c"):
+        Image.fromarray(im).save(str(tmp_path / (name + ".png")))
+    (tmp_path / "set.txt").write_text("gcut-cameras 1\nreference 0\nview a.png offset 0 0\n"
+                                      "view b.png offset -1 0\nview c.png offset -2 0\n")
+    base = ["roy", tmp_path / "set.txt", "-o", tmp_path / "d.pfm", "--disparities", 4]
+    r = gcut(*base, "--smoothness", -5)
+    assert r.rc == 2 and "--smoothness must be >= 0" in r.err, r.err
+    r = gcut(*base, "--scale", 0.001)
+    assert r.rc == 2 and "--scale" in r.err and "empty" in r.err, r.err
+    r = gcut(*base, "--views", "1,1,2")
+    assert r.rc == 2 and "listed twice" in r.err, r.err
+    assert gcut(*base, "--views", "1,2").rc == 0
