@@ -126,6 +126,26 @@ sources_netns() {
     wait $pyp || return 1
     $PY $TS/check.py same "$T/rt/ref" "$o" py_ 5 || return 1
   done
+  # --max-frames with a block queue: the summary's counters add up
+  # (received = done + dropped + failed + left) and name the frame limit
+  local sum
+  sum=$($S "$SPEC" --lcm "$U" "${SETS[@]}" --source "files:$T/rt/in/{camera}_*.png" --queue 1 \
+        --max-frames 2 2>&1 >/dev/null | tail -1)
+  echo "$sum" | grep -q "frame limit reached" || { echo "summary: $sum"; return 1; }
+  $PY - "$sum" <<'PYEOF' || return 1
+import re, sys
+c = {k: int(v) for k, v in re.findall(r"(\w+)=(\d+)", sys.argv[1])}
+ok = c["done"] == 2 and c["received"] == c["done"] + c["dropped"] + c["failed"] + c["left"]
+print("  max-frames summary:", sys.argv[1].split("; ", 1)[1])
+sys.exit(0 if ok else 1)
+PYEOF
+  # a video that cannot be opened exits 1; a file:// input log without --lcm-out, 2
+  local rc=0
+  $S "$SPEC" --lcm "$U" --quiet "${SETS[@]}" --source "video:$d/missing.avi" 2>/dev/null || rc=$?
+  [ "$rc" = 1 ] || { echo "missing video: exit $rc"; return 1; }
+  rc=0
+  $S "$SPEC" --lcm "file://$d/none.lcmlog" --quiet "${SETS[@]}" 2>/dev/null || rc=$?
+  [ "$rc" = 2 ] || { echo "file:// log without --lcm-out: exit $rc"; return 1; }
   # video: a lossless (FFV1) side-by-side stereo video of the same frames, made
   # with Python's cv2 when it is installed (opencv-python-headless)
   if $PY -c "import cv2" 2>/dev/null; then
