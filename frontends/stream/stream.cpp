@@ -245,8 +245,12 @@ bool parse_args(int argc, char **argv, Options &o, std::string &err)
             o.max_bytes = n;
         } else if (a == "--status-period") {
             if (!(v = val("--status-period"))) return false;
-            o.status_period = std::atof(v);
-            if (!(o.status_period > 0.0)) { err = "--status-period expects seconds > 0"; return false; }
+            char *e = nullptr;
+            o.status_period = std::strtod(v, &e);
+            if (*v == '\0' || *e != '\0' || !(o.status_period > 0.0 && o.status_period <= 86400.0)) {
+                err = "--status-period expects a number of seconds in (0, 86400], got '" + std::string(v) + "'";
+                return false;
+            }
         } else if (!a.empty() && a[0] == '-') {
             err = "unknown option '" + a + "'";
             return false;

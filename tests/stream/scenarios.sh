@@ -146,6 +146,12 @@ PYEOF
   rc=0
   $S "$SPEC" --lcm "file://$d/none.lcmlog" --quiet "${SETS[@]}" 2>/dev/null || rc=$?
   [ "$rc" = 2 ] || { echo "file:// log without --lcm-out: exit $rc"; return 1; }
+  local bad
+  for bad in 5s 0 -1 ""; do   # a bad command line is exit 2 (5s was read as 5)
+    rc=0
+    $S "$SPEC" --quiet --status-period "$bad" 2>/dev/null || rc=$?
+    [ "$rc" = 2 ] || { echo "--status-period '$bad': exit $rc"; return 1; }
+  done
   # video: a lossless (FFV1) side-by-side stereo video of the same frames, made
   # with Python's cv2 when it is installed (opencv-python-headless)
   if $PY -c "import cv2" 2>/dev/null; then
