@@ -179,6 +179,44 @@ PYEOF
   fi
 }
 
+# a non-stereo spec (restore-binary.gce): the result is its first output, as
+# `gcut run` writes it (round(map x scale) equals gcut run's PNG), not the label map
+nonstereo_netns() {
+  local d=$T/ns; mkdir -p "$d/in" "$d/ref" "$d/out"
+  $PY - "$d/in" <<'PYEOF' || return 1
+import sys, numpy as np
+from PIL import Image
+rng = np.random.default_rng(5)
+for i in range(2):
+    clean = np.zeros((24, 32), np.uint8); clean[6:18, 8 + i:24 + i] = 255
+    noisy = np.where(rng.random(clean.shape) < 0.15, 255 - clean, clean).astype(np.uint8)
+    Image.fromarray(noisy).save("%s/image_%05d.png" % (sys.argv[1], i))
+PYEOF
+  local i
+  for i in 0 1; do
+    $B/bin/gcut run energies/restore-binary.gce "image=$d/in/image_0000$i.png" \
+      -o "$d/ref/ref_0000$i.png" --depth 16 >/dev/null || return 1
+  done
+  $PY $TS/py_subscriber.py --url "$U" --frames 2 --out "$d/out" --until-shutdown --timeout 60 \
+    --ready "$d/out/ready" &
+  local pyp=$!
+  wait_file "$d/out/ready"
+  $S energies/restore-binary.gce --lcm "$U" --quiet --source "files:$d/in/{camera}_*.png" \
+    2>>"$T/stream.err" || return 1
+  wait $pyp || return 1
+  $PY - "$d" <<'PYEOF' || return 1
+import sys, numpy as np
+from PIL import Image
+d = sys.argv[1]
+for i in range(2):
+    ref = np.asarray(Image.open("%s/ref/ref_%05d.png" % (d, i)))
+    got = np.asarray(Image.open("%s/out/py_%05d.png" % (d, i)))
+    if ref.shape != got.shape or not (ref == got).all() or set(np.unique(got)) - {0, 255}:
+        print("frame %d: stream %s vs gcut run %s" % (i, np.unique(got), np.unique(ref)))
+        sys.exit(1)
+PYEOF
+}
+
 workers_netns() {
   local d=$T/workers; mkdir -p "$d"
   start_stream --worker 0/2 --queue 16; local w0=$SP
@@ -252,6 +290,7 @@ if [ "$MODE" = netns ]; then
   run "policy keep-latest: frames accounted for" policy_netns keep-latest
   run "sources files:GLOB, dir:PATH, video:PATH" sources_netns
   run "two workers share frames by id mod 2" workers_netns
+  run "non-stereo spec: the result is its first output, as gcut run writes it" nonstereo_netns
 else
   run "roundtrip (C + Python subscribers, file:// provider)" roundtrip_file
   if [ "$ENGINE" = builtin-wta ]; then echo "  SKIP warm start (libgcut has no optimizer yet: winner-take-all stand-in)"
