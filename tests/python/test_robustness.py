@@ -5,8 +5,10 @@ no huge allocations before the size is checked -- and the inputs that already
 behave (strided / reversed / big-endian arrays, infinite capacities, lifecycle)
 keep behaving.  Complements test_errors.py (library messages) and
 test_fuzz_api.py (random call sequences)."""
+import copy
 import os
 import pathlib
+import pickle
 import subprocess
 import sys
 import warnings
@@ -663,3 +665,181 @@ def test_segments_refused_after_an_infinite_path_until_a_solve_succeeds():
     g.set_edge_capacity(e, 4, float("inf"))
     assert g.maxflow(reuse_trees=True) == 4
     assert list(g.get_segments()) == [0, 0, 1]
+
+
+# ---- from an adversarial review of the binding (each crashed or misled before) ----------
+_ENERGIES = os.path.join(ROOT, "energies")
+
+
+def _small_mrf(n=100, L=4, seed=0):
+    rng = np.random.default_rng(seed)
+    m = gcut.MRF(n, L)
+    m.set_data_costs(rng.random((n, L)) * 10)
+    m.set_smooth("potts", 2.0)
+    side = int(round(n ** 0.5))
+    m.set_grid((side, side))
+    return m
+
+
+@pytest.mark.parametrize("make", [lambda: gcut.Graph(), lambda: gcut.Energy(), lambda: _small_mrf()])
+def test_handles_cannot_be_copied_or_pickled(make):
+    """copy.copy shared the C handle: the second free crashed (double free)."""
+    obj = make()
+    with pytest.raises(TypeError, match="cannot be copied"):
+        copy.copy(obj)
+    with pytest.raises(TypeError, match="cannot be copied"):
+        copy.deepcopy(obj)
+    with pytest.raises(TypeError, match="cannot be pickled"):
+        pickle.dumps(obj)
+
+
+_CLOSE_IN_CALLBACK = r"""
+import sys, numpy as np, gcut
+rng = np.random.default_rng(0)
+if sys.argv[1] == "mrf":
+    m = gcut.MRF(400, 5); m.set_data_costs(rng.random((400, 5)) * 10)
+    m.set_smooth("potts", 2.0); m.set_grid((20, 20))
+    try:
+        m.optimize(progress=lambda c, l, e: m.close())
+    except gcut.Cancelled as ex:
+        assert isinstance(ex.__cause__, gcut.MisuseError), ex
+    m.optimize()                               # the MRF is still whole
+else:
+    s = gcut.Spec(sys.argv[2]); s.set_param("levels", 8)
+    img = (np.arange(48 * 64).reshape(48, 64) * 7 % 256).astype(np.uint8)
+    try:
+        s.run(inputs={"image": img}, progress=lambda c, l, e: s.close())
+    except gcut.Cancelled as ex:
+        assert isinstance(ex.__cause__, gcut.MisuseError), ex
+    s.run()
+print("ok")
+"""
+
+
+@pytest.mark.parametrize("what", ["mrf", "spec"])
+def test_close_from_progress_callback_is_refused(what):
+    """close() inside the callback freed the object under the running optimizer
+    (segfault); it is a MisuseError and the object stays usable.  In a child
+    process, so a regression crashes the child, not the test run."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    r = subprocess.run([sys.executable, "-c", _CLOSE_IN_CALLBACK, what,
+                         os.path.join(_ENERGIES, "restore-potts.gce")],
+                        capture_output=True, text=True, timeout=120, env=env)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", (r.returncode, r.stderr[-2000:])
+
+
+def test_set_progress_refused_in_callback_keeps_the_old_callback_alive():
+    """set_progress() from inside the callback is refused by the library, but the
+    binding had already dropped its reference: the next optimize called freed
+    memory.  Now the old callback stays set (and referenced)."""
+    m = _small_mrf()
+    calls = []
+
+    def cb(c, l, e):
+        calls.append(e)
+        m.set_progress(None)      # refused: MisuseError, the run is cancelled
+
+    m.set_progress(cb)
+    with pytest.raises(gcut.Cancelled):
+        m.optimize()
+    n = len(calls)
+    with pytest.raises(gcut.Cancelled):
+        m.optimize()              # the same callback, still alive, runs again
+    assert len(calls) == n + 1
+
+
+@pytest.mark.parametrize("exc", [KeyboardInterrupt, SystemExit])
+def test_interrupt_in_callback_propagates(exc):
+    """Ctrl-C (or sys.exit) in a progress callback came out as gcut.Cancelled."""
+    m = _small_mrf()
+
+    def cb(c, l, e):
+        raise exc()
+
+    with pytest.raises(exc):
+        m.optimize(progress=cb)
+    s = gcut.Spec(os.path.join(_ENERGIES, "restore-potts.gce"))
+    s.set_param("levels", 8)
+    img = (np.arange(24 * 32).reshape(24, 32) * 7 % 256).astype(np.uint8)
+    with pytest.raises(exc):
+        s.run(inputs={"image": img}, progress=cb)
+
+
+def test_one_off_progress_restores_the_persistent_callback():
+    """optimize(progress=f) ended with set_progress(None), dropping a callback set
+    with set_progress() for every later run."""
+    m = _small_mrf()
+    log = []
+    m.set_progress(lambda c, l, e: log.append(e) and False)
+    m.optimize()
+    n1 = len(log)
+    m.set_labels(np.zeros(100, int))
+    m.optimize(progress=lambda c, l, e: False)
+    assert len(log) == n1                      # the one-off replaced it for that run
+    m.set_labels(np.zeros(100, int))
+    m.optimize()
+    assert len(log) > n1
+
+
+def test_spec_inputs_of_a_new_size():
+    """run(inputs=...) with two inputs of another size than the last run's failed
+    ('image' checked against the old 'seeds'); Spec.unbind exists."""
+    def data(h, w):
+        img = np.repeat((np.arange(h * w).reshape(h, w) * 37 % 256).astype(np.uint8)[..., None], 3, -1)
+        seeds = np.full((h, w), 128, np.uint8)
+        seeds[0, 0] = 0
+        seeds[-1, -1] = 255
+        return {"image": img, "seeds": seeds}
+    s = gcut.Spec(os.path.join(_ENERGIES, "segment.gce"))
+    assert s.run(inputs=data(6, 8))["mask"].shape == (6, 8)
+    assert s.run(inputs=data(10, 12))["mask"].shape == (10, 12)
+    s.unbind()
+    with pytest.raises(gcut.MisuseError):
+        s.run()
+    with pytest.raises(gcut.InvalidArgument, match="unknown input"):
+        s.unbind("nope")
+
+
+def test_seeds_volume_of_width_one():
+    """In a 3-D spec a (d, h, 1) seeds array is a volume (it was read as an
+    (h, w, 1) image and refused against the volume)."""
+    rng = np.random.default_rng(1)
+    vol = rng.integers(0, 255, size=(4, 5, 1)).astype(np.uint8)
+    seeds = np.full((4, 5, 1), 128, np.uint8)
+    seeds[0, 0, 0] = 0
+    seeds[-1, -1, 0] = 255
+    s = gcut.Spec(os.path.join(_ENERGIES, "segment3d.gce"))
+    names = [i["name"] for i in s.inputs]
+    vname = [i["name"] for i in s.inputs if i["kind"] == "volume"][0]
+    sname = [i["name"] for i in s.inputs if i["kind"] == "seeds"][0]
+    out = s.run(inputs={vname: vol, sname: seeds})
+    assert out["label"].shape == (4, 5, 1), (names, out["label"].shape)
+
+
+def test_set_grid_weights_shape_is_checked():
+    """A transposed (n_sites, n_offsets) weights array was silently misread."""
+    m = gcut.MRF(6, 2)
+    m.set_data_costs(np.zeros((6, 2)))
+    m.set_smooth("potts", 1.0)
+    w = np.ones((2, 6))
+    m.set_grid((3, 2), 4, w)                  # (n_offsets, n_sites): fine
+    m.set_grid((3, 2), 4, w.ravel())          # flat: fine
+    with pytest.raises(ValueError, match="expected \\(n_offsets, n_sites\\) = \\(2, 6\\)"):
+        m.set_grid((3, 2), 4, w.T)
+    with pytest.raises(ValueError):
+        m.set_grid((3, 2), 4, np.ones((3, 4)))
+
+
+def test_energy_value_of_a_variable_added_after_minimize():
+    """value(x) for a variable added after minimize() said 'x not in [0, n)' with
+    x < n; it is a MisuseError, as values() says."""
+    e = gcut.Energy()
+    for _ in range(3):
+        e.add_var()
+    e.add_term1(0, 0, 1)
+    e.minimize()
+    e.add_var()
+    with pytest.raises(gcut.MisuseError, match="added after the last minimize"):
+        e.value(3)
+    with pytest.raises(gcut.RangeError):
+        e.value(7)

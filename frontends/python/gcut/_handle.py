@@ -4,7 +4,7 @@ import ctypes
 
 from . import _ffi
 from ._ffi import fn, count_arg
-from .errors import InvalidArgument
+from .errors import InvalidArgument, MisuseError
 
 
 class Handle(object):
@@ -17,12 +17,30 @@ class Handle(object):
     _ERRMSG = None
     _KIND = "object"
     _h = None
+    _running = False    # inside a C call that calls back into Python (progress)
 
     def close(self):
-        """Free the C object now (also done when the Python object is collected)."""
+        """Free the C object now (also done when the Python object is collected).
+        Not from a progress callback of this object's own run (MisuseError): the
+        run still uses it."""
+        if self._running:
+            raise MisuseError("close: not allowed from the progress callback of a running %s "
+                              "(close it after the run returns)" % self._KIND)
         h, self._h = getattr(self, "_h", None), None
         if h:
             fn(self._FREE)(h)
+
+    # One Python object owns one C handle: a shallow copy would free it twice, and
+    # the C objects have no copy call.
+    def __copy__(self):
+        raise TypeError("%s objects cannot be copied (each owns a C handle); build another"
+                        % type(self).__name__)
+
+    def __deepcopy__(self, memo):
+        return self.__copy__()
+
+    def __reduce_ex__(self, protocol):
+        raise TypeError("%s objects cannot be pickled (each owns a C handle)" % type(self).__name__)
 
     def __del__(self):
         try:

@@ -203,6 +203,7 @@ class Energy(Handle):
         flags = 1 if (reuse and self._minimized) else 0
         self._check(fn("gcut_energy_minimize")(self._handle(), flags, ctypes.byref(v)), "minimize")
         self._minimized = True
+        self._n_minimized = self.var_count
         return v.value
 
     def value(self, x):
@@ -212,6 +213,8 @@ class Energy(Handle):
         if r < 0:
             if not self._minimized:
                 raise MisuseError("value: minimize() has not run")
+            if getattr(self, "_n_minimized", 0) <= x < self.var_count:
+                raise MisuseError("value: variable %d was added after the last minimize()" % x)
             raise RangeError("value: variable %d not in [0,%d)" % (x, self.var_count))
         return int(r)
 

@@ -147,7 +147,13 @@ class MRF(Handle):
         dd = np.array(d, dtype=_ffi.index_dtype)
         wv = None
         if weights is not None:
-            wv = np.ascontiguousarray(as_real(weights, "set_grid: weights")).ravel()
+            wv = as_real(weights, "set_grid: weights")
+            n_off = _ffi.fn("gcut_grid_offsets")(conn, None)
+            n_sites = d[0] * d[1] * d[2]
+            if n_off > 0 and wv.shape not in ((n_off, n_sites), (n_off * n_sites,)):
+                raise ValueError("set_grid: weights has shape %r, expected (n_offsets, n_sites) = "
+                                 "(%d, %d) for connectivity %d" % (wv.shape, n_off, n_sites, conn))
+            wv = np.ascontiguousarray(wv).ravel()
         self._check(fn("gcut_mrf_set_grid")(self._handle(), ptr(dd), conn,
                                             ptr(wv) if wv is not None else None,
                                             wv.size if wv is not None else 0),
@@ -178,21 +184,23 @@ class MRF(Handle):
             raise TypeError("set_progress: callback must be callable or None, not %s"
                             % type(callback).__name__)
         if callback is None:
-            self._progress_cb = None
+            # the library keeps the old callback when it refuses (e.g. from inside a
+            # running callback), so the reference is dropped only after it accepted
             self._check(fn("gcut_mrf_set_progress")(self._handle(), _ffi.PROGRESS_FN(), None),
                         "set_progress")
+            self._progress_cb = self._progress_fn = None
             return
 
         def tramp(ud, cycle, label, energy):
             try:
                 return 1 if callback(cycle, label, energy) else 0
-            except Exception as exc:   # never let a Python exception cross the C frame:
-                self._progress_exc = exc   # cancel, and optimize() chains it to Cancelled
-                return 1
+            except BaseException as exc:   # never let a Python exception cross the C frame:
+                self._progress_exc = exc   # cancel; optimize() re-raises KeyboardInterrupt /
+                return 1                   # SystemExit and chains the others to Cancelled
 
-        self._progress_cb = _ffi.PROGRESS_FN(tramp)   # keep alive while set
-        self._check(fn("gcut_mrf_set_progress")(self._handle(), self._progress_cb, None),
-                    "set_progress")
+        cb = _ffi.PROGRESS_FN(tramp)
+        self._check(fn("gcut_mrf_set_progress")(self._handle(), cb, None), "set_progress")
+        self._progress_cb, self._progress_fn = cb, callback   # keep alive while set
 
     def optimize(self, optimizer="expansion", max_cycles=None, seed=None, fallback=None,
                  progress=None):
@@ -211,23 +219,30 @@ class MRF(Handle):
                         real_arg(max_cycles, "optimize", "max_cycles"))
         self.set_option(SEED, 0 if seed is None else real_arg(seed, "optimize", "seed"))
         self.set_option(FALLBACK, fb)
+        previous = getattr(self, "_progress_fn", None)
         if progress is not None:
             self.set_progress(progress)
         e = ctypes.c_double()
         self._progress_exc = None
         try:
             try:
-                self._check(fn("gcut_mrf_optimize")(self._handle(), opt, ctypes.byref(e)),
-                            "optimize(%s)" % (optimizer,))
+                self._running = True
+                try:
+                    st = fn("gcut_mrf_optimize")(self._handle(), opt, ctypes.byref(e))
+                finally:
+                    self._running = False
+                self._check(st, "optimize(%s)" % (optimizer,))
             except Cancelled as exc:
                 cause, self._progress_exc = self._progress_exc, None
                 if cause is None:
                     raise
+                if not isinstance(cause, Exception):   # KeyboardInterrupt, SystemExit
+                    raise cause
                 raise Cancelled("%s (the progress callback raised %s: %s)"
                                 % (exc.message, type(cause).__name__, cause)) from cause
         finally:
-            if progress is not None:
-                self.set_progress(None)
+            if progress is not None:          # a one-off callback: the one set before returns
+                self.set_progress(previous)
         return e.value
 
     def energy(self):

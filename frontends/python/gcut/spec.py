@@ -87,6 +87,7 @@ _DECLS = {
     "gcut_spec_get_param": (ctypes.c_int, [_P, _cs, _pd]),
     "gcut_spec_check": (ctypes.c_int, [_P]),
     "gcut_spec_bind": (ctypes.c_int, [_P, _cs, ctypes.POINTER(_Array)]),
+    "gcut_spec_unbind": (ctypes.c_int, [_P, _cs]),
     "gcut_spec_bind_view": (ctypes.c_int, [_P, _cs, ctypes.c_int, ctypes.POINTER(_Array), _pd]),
     "gcut_spec_build": (ctypes.c_int, [_P]),
     "gcut_spec_run": (ctypes.c_int, [_P, _pd]),
@@ -313,9 +314,13 @@ class Spec(Handle):
         if a.dtype.kind not in "biuf":
             raise InvalidArgument("bind(%s): samples must be real numbers, got dtype %s"
                                   % (name, a.dtype))
+        # a 3-D seeds array is a volume in a spec with a volume input, else an
+        # image with a channel axis (h, w, 1): the shape alone cannot tell (d, h, 1)
+        # from (h, w, 1)
+        volume_spec = any(i["kind"] == "volume" for i in self.inputs)
         if a.ndim == 2:
             h, w, d, c = a.shape[0], a.shape[1], 1, 1
-        elif a.ndim == 3 and kind in ("volume", "seeds") and not (kind == "seeds" and a.shape[2] == 1):
+        elif a.ndim == 3 and (kind == "volume" or (kind == "seeds" and volume_spec)):
             d, h, w, c = a.shape[0], a.shape[1], a.shape[2], 1
         elif a.ndim == 3:
             h, w, c, d = a.shape[0], a.shape[1], a.shape[2], 1
@@ -329,6 +334,13 @@ class Spec(Handle):
         arr = _Array(w, h, d, c, buf.ctypes.data_as(ctypes.POINTER(ctypes.c_float)))
         self._check(fn("gcut_spec_bind")(self._handle(), _enc(name, "bind: name"), ctypes.byref(arr)),
                     "bind(%s)" % name)
+
+    def unbind(self, name=None):
+        """Forget what is bound to input `name` (None: every input), so that inputs of
+        another size can be bound one by one.  run(inputs=...) does this itself."""
+        self._check(fn("gcut_spec_unbind")(self._handle(),
+                                           None if name is None else _enc(name, "unbind: name")),
+                    "unbind(%s)" % ("all" if name is None else name))
 
     def bind_view(self, name, view, image, P=None):
         """Bind view number `view` of the camera-set input `name`: an image (h, w)
@@ -381,13 +393,22 @@ class Spec(Handle):
             else:
                 self.bind_view(name, i, item)
 
+    def _bind_all(self, inputs):
+        """Bind {name: array}: the new inputs replace the old ones together, so they
+        may have another size than the last ones (bind checks each against the
+        others)."""
+        if inputs and _ffi.has("gcut_spec_unbind"):
+            for k in inputs:
+                self.unbind(k)
+        for k, v in (inputs or {}).items():
+            self.bind(k, v)
+
     # ---- built costs --------------------------------------------------------------------
     def build(self, inputs=None, params=None):
         """Evaluate data costs, weights and fixed sites without optimising."""
         for k, v in (params or {}).items():
             self.set_param(k, v)
-        for k, v in (inputs or {}).items():
-            self.bind(k, v)
+        self._bind_all(inputs)
         self._check(fn("gcut_spec_build")(self._handle()), "build")
 
     def data_costs(self):
@@ -485,8 +506,7 @@ class Spec(Handle):
         frame's get_labels()."""
         for k, v in (params or {}).items():
             self.set_param(k, v)
-        for k, v in (inputs or {}).items():
-            self.bind(k, v)
+        self._bind_all(inputs)
         if start is not None:
             self.set_labels(start)
         cb = None
@@ -499,7 +519,7 @@ class Spec(Handle):
             def tramp(ud, cycle, label, energy):
                 try:
                     return 1 if progress(cycle, label, energy) else 0
-                except Exception as exc:    # cancels; chained to the Cancelled below
+                except BaseException as exc:   # cancels; re-raised or chained below
                     raised.append(exc)
                     return 1
             cb = _ffi.PROGRESS_FN(tramp)
@@ -507,10 +527,17 @@ class Spec(Handle):
         e = ctypes.c_double()
         try:
             try:
-                self._check(fn("gcut_spec_run")(self._handle(), ctypes.byref(e)), "run")
+                self._running = True
+                try:
+                    st = fn("gcut_spec_run")(self._handle(), ctypes.byref(e))
+                finally:
+                    self._running = False
+                self._check(st, "run")
             except Cancelled as exc:
                 if not raised:
                     raise
+                if not isinstance(raised[0], Exception):   # KeyboardInterrupt, SystemExit
+                    raise raised[0]
                 raise Cancelled("%s (the progress callback raised %s: %s)"
                                 % (exc.message, type(raised[0]).__name__, raised[0])) from raised[0]
         finally:
