@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <iostream>
 #include <limits>
 #include <sstream>
 
@@ -156,12 +157,29 @@ void encode_and_write(const std::string &path, const std::string &ext, const cv:
 Array read_image(const std::string &path, int want_channels) {
     check_readable(path);
     cv::Mat m;
+    // OpenCV's imread prints a decoder's failure on std::cerr itself ("imread_(...):
+    // can't read data: ..."): caught here, so the error is the one line of ours,
+    // with OpenCV's reason in it
+    std::ostringstream said;
+    std::streambuf *cerr_buf = std::cerr.rdbuf(said.rdbuf());
     try {
         m = cv::imread(path, cv::IMREAD_UNCHANGED);
     } catch (const cv::Exception &e) {
+        std::cerr.rdbuf(cerr_buf);
         throw Error("cannot decode '" + path + "': " + e.err);
     }
-    if (m.empty()) throw Error("'" + path + "' is not an image format OpenCV can read (or is corrupt)");
+    std::cerr.rdbuf(cerr_buf);
+    if (m.empty()) {
+        std::string why = said.str();
+        size_t k = why.find("error: ");
+        if (k != std::string::npos) why = why.substr(k + 7);
+        while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
+        size_t nl;
+        while ((nl = why.find('\n')) != std::string::npos) why[nl] = ' ';
+        throw Error("'" + path + "' is not an image format OpenCV can read (or is corrupt)" +
+                    (why.empty() ? std::string() : ": " + why));
+    }
+    if (!said.str().empty()) std::cerr << said.str();   // a warning about an image it did read
     int bits = m.depth() == CV_8U || m.depth() == CV_8S ? 8
              : m.depth() == CV_16U || m.depth() == CV_16S ? 16 : 32;
     Array a = from_mat(m, bits);

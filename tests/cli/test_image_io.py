@@ -303,3 +303,14 @@ def test_nifti_channels_as_image_input(gcut, tmp_path, channels):
     r2 = gcut("run", spec, "image=%s" % q, "-o", tmp_path / "o2.png")
     assert r2.rc == 0, r2.err
     assert (np.asarray(Image.open(tmp_path / "o.png")) == np.asarray(Image.open(tmp_path / "o2.png"))).all()
+
+
+def test_corrupt_image_is_one_error_line(gcut, tmp_path):
+    """A truncated PFM: OpenCV printed its own line on stderr before ours; the
+    error is now one line (docs/cli.md), with OpenCV's reason in it."""
+    p = tmp_path / "t.pfm"
+    p.write_bytes(b"Pf\n4 4\n-1\n" + b"\0" * 20)
+    r = gcut("info", p)
+    assert r.rc == 1
+    lines = r.err.strip().splitlines()
+    assert len(lines) == 1 and "t.pfm" in lines[0] and "corrupt" in lines[0], r.err
