@@ -94,6 +94,10 @@ typedef struct gcut_scene gcut_scene;
 #define GCUT_SCENE_STAT_CYCLES   7
 #define GCUT_SCENE_STAT_OCCLUDED 8  /* kz2: occluded pixels of view 0 before filling */
 
+/* Limits of gcut_scene_create (GCUT_EINVAL past them). */
+#define GCUT_SCENE_MAX_OFFSET      1e6   /* |offsets[i]|                         */
+#define GCUT_SCENE_MAX_DISPARITIES 4096  /* ndisp                                */
+
 /* images[i]: width*height*channels bytes, row-major, interleaved channels
  * (channels 1 or 3).  offsets[i]: s_i.  The images are copied. */
 GCUT_API gcut_status gcut_scene_create(gcut_scene **out, int nviews, int width, int height,

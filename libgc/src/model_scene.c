@@ -18,11 +18,12 @@ gcut_status gcut_scene_create(gcut_scene **out, int nviews, int width, int heigh
     if (out == NULL) return GCUT_EINVAL;
     *out = NULL;
     if (nviews < 2 || nviews > 64 || width < 1 || height < 1 || (channels != 1 && channels != 3) ||
-        images == NULL || offsets == NULL || ndisp < 1 || ndisp > 4096)
+        images == NULL || offsets == NULL || ndisp < 1 || ndisp > GCUT_SCENE_MAX_DISPARITIES)
         return GCUT_EINVAL;
     for (v = 0; v < nviews; v++) {
         if (images[v] == NULL) return GCUT_EINVAL;
-        if (offsets[v] != offsets[v] || offsets[v] > 1e6 || offsets[v] < -1e6) return GCUT_EINVAL;
+        if (!(offsets[v] >= -GCUT_SCENE_MAX_OFFSET && offsets[v] <= GCUT_SCENE_MAX_OFFSET))
+            return GCUT_EINVAL;
     }
     if ((double)width * height > 1e9 || (double)width * height * ndisp * 2 > 2e10) return GCUT_EOVERFLOW;
     N = (long)width * height;

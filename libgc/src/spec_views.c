@@ -637,16 +637,19 @@ static gcut_status run_scene(gcut_spec *s, const views *V, int *labels)
         cb[i] = bytes[i];
         soff[i] = V->off[2 * i];
     }
-    /* gcut_scene_create has no handle for a message before it exists: name its limits here */
+    /* gcut_scene_create has no handle for a message before it exists: its limits
+     * (the same constants) are named here */
     for (i = 0; i < V->n; i++)
-        if (!(soff[i] >= -1e6 && soff[i] <= 1e6)) {
+        if (!(soff[i] >= -GCUT_SCENE_MAX_OFFSET && soff[i] <= GCUT_SCENE_MAX_OFFSET)) {
             st = gcut__spec_err(s, GCUT_EINVAL, s->model_line, s->model_col,
-                                "view %d: offset %g is outside [-1e6, 1e6]", i, soff[i]);
+                                "view %d: offset %g is outside [-%g, %g]", i, soff[i],
+                                GCUT_SCENE_MAX_OFFSET, GCUT_SCENE_MAX_OFFSET);
             goto out;
         }
-    if (s->L > 4096) {
+    if (s->L > GCUT_SCENE_MAX_DISPARITIES) {
         st = gcut__spec_err(s, GCUT_EINVAL, s->model_line, s->model_col,
-                            "%d disparities: the occlusion and multi-camera models take at most 4096", s->L);
+                            "%d disparities: the occlusion and multi-camera models take at most %d",
+                            s->L, GCUT_SCENE_MAX_DISPARITIES);
         goto out;
     }
     st = gcut_scene_create(&sc, V->n, (int)s->W, (int)s->H, V->c, cb, soff, s->L, &s->mem.a);

@@ -388,7 +388,7 @@ static void test_errors(float *views[NV])
     P_of(3e6, 1, P); /* a baseline the scene models refuse: the message says which view and why */
     gcut_spec_bind_view(s, "views", 1, &a, P);
     st = gcut_spec_run(s, NULL);
-    CHECK(st == GCUT_EINVAL && has(gcut_spec_errmsg(s), "view 1: offset") && has(gcut_spec_errmsg(s), "outside [-1e6, 1e6]"),
+    CHECK(st == GCUT_EINVAL && has(gcut_spec_errmsg(s), "view 1: offset") && has(gcut_spec_errmsg(s), "outside [-1000000, 1000000]"),
           "huge offset: %d %s", st, gcut_spec_errmsg(s));
     a.c = 2;
     CHECK(gcut_spec_bind_view(s, "views", 0, &a, P) == GCUT_EINVAL, "2 channels accepted");
