@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -127,6 +128,30 @@ bool parse_long(const char *s, long lo, long hi, long *out)
     return true;
 }
 
+// A decimal number as gcut run's --set takes it ([+-]digits[.digits][e[+-]digits],
+// finite): strtod alone would also take hex, inf, nan and leading blanks.
+bool parse_decimal(const std::string &v, double *out)
+{
+    size_t k = 0, digits = 0;
+    auto digit = [&](size_t i) { return i < v.size() && v[i] >= '0' && v[i] <= '9'; };
+    if (k < v.size() && (v[k] == '+' || v[k] == '-')) k++;
+    while (digit(k)) { k++; digits++; }
+    if (k < v.size() && v[k] == '.') { k++; while (digit(k)) { k++; digits++; } }
+    if (digits == 0) return false;
+    if (k < v.size() && (v[k] == 'e' || v[k] == 'E')) {
+        k++;
+        if (k < v.size() && (v[k] == '+' || v[k] == '-')) k++;
+        if (!digit(k)) return false;
+        while (digit(k)) k++;
+    }
+    if (k != v.size()) return false;
+    char *e;
+    double d = std::strtod(v.c_str(), &e);
+    if (*e != '\0' || !std::isfinite(d)) return false;
+    *out = d;
+    return true;
+}
+
 bool parse_set(const std::string &a, gcs::ParamList &sets, std::string &err)
 {
     size_t eq = a.find('=');
@@ -134,11 +159,13 @@ bool parse_set(const std::string &a, gcs::ParamList &sets, std::string &err)
         err = "--set expects P=V, got '" + a + "'";
         return false;
     }
-    char *e;
     std::string v = a.substr(eq + 1);
-    double d = std::strtod(v.c_str(), &e);
-    if (v.empty() || *e != '\0') {
-        err = "--set " + a + ": value is not a number";
+    double d = 0;
+    if (v == "true" || v == "on" || v == "yes") d = 1;
+    else if (v == "false" || v == "off" || v == "no") d = 0;
+    else if (!parse_decimal(v, &d)) {
+        err = "--set " + a + ": value is not a number (decimal; a boolean as true/false, "
+              "on/off, yes/no; a choice by its index)";
         return false;
     }
     sets.emplace_back(a.substr(0, eq), d);

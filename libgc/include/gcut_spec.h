@@ -169,8 +169,9 @@ GCUT_API gcut_status gcut_spec_describe(const gcut_spec *s, char *buf, size_t si
 /* ---- parameters ----------------------------------------------------------------
  * By name; GCUT_EINVAL "unknown parameter 'x'" (get_param too: the message is
  * in gcut_spec_errmsg), GCUT_ERANGE "parameter 'x' = v is outside [lo, hi]" /
- * "is not an integer".  set_param_str parses a number, true/false, on/off or
- * yes/no for bool, or a choice name. */
+ * "is not an integer".  set_param_str parses a decimal number ([+-]digits[.digits]
+ * [e[+-]digits]; no hex, inf, nan or blanks), true/false, on/off or yes/no for
+ * bool, or a choice name. */
 GCUT_API gcut_status gcut_spec_set_param(gcut_spec *s, const char *name, double value);
 GCUT_API gcut_status gcut_spec_set_param_str(gcut_spec *s, const char *name,
                                              const char *value);

@@ -111,6 +111,17 @@ def test_unknown_and_bad_parameter(gcut, tmp_path):
     assert "disparities" in msg
     msg = one_error_line(gcut(*base, "--set", "disparities"))
     assert "--set" in msg
+    for bad in ["0x10", "inf", "nan", " 8", "8e"]:    # decimal only (strtod took 0x10 as 16)
+        msg = one_error_line(gcut(*base, "--set", "disparities=" + bad))
+        assert "is not a number" in msg, (bad, msg)
+
+
+def test_number_options_are_decimal(gcut, tmp_path):
+    for bad in ["0x2", "inf", "nan", " 2", "2e"]:
+        r = gcut("convert", L, tmp_path / "o.png", "--scale", bad)
+        assert r.rc == 2 and "--scale" in r.err and "is not a number" in r.err, (bad, r.err)
+    r = gcut("convert", L, tmp_path / "o.png", "--scale", "1.5e0")
+    assert r.rc == 0, r.err
 
 
 def test_missing_spec_and_bad_spec(gcut, tmp_path):

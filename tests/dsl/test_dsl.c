@@ -332,6 +332,24 @@ static void test_errors(void)
           strstr(gcut_spec_errmsg(s), "not an integer") != NULL, "int: %s", gcut_spec_errmsg(s));
     CHECK(gcut_spec_set_param_str(s, "n", "abc") == GCUT_ERANGE &&
           strstr(gcut_spec_errmsg(s), "'abc' is not a number") != NULL, "num: %s", gcut_spec_errmsg(s));
+    {   /* only decimal text: strtod alone takes hex, inf, nan, blanks and overflow */
+        static const char *const bad[] = {"0x4", "0X4", "inf", "-inf", "nan", " 4", "4 ", "4e",
+                                          "4e+", ".", "+", "", "1e999", "4.0f", "4,0", "0b11"};
+        size_t k;
+        for (k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+            CHECK(gcut_spec_set_param_str(s, "n", "6") == GCUT_OK, "set n");
+            CHECK(gcut_spec_set_param_str(s, "n", bad[k]) == GCUT_ERANGE &&
+                  strstr(gcut_spec_errmsg(s), "is not a number") != NULL &&
+                  gcut_spec_get_param(s, "n", &v) == GCUT_OK && v == 6,
+                  "'%s' taken as a number (%s, n = %g)", bad[k], gcut_spec_errmsg(s), v);
+        }
+        CHECK(gcut_spec_set_param_str(s, "n", "+4") == GCUT_OK && gcut_spec_get_param(s, "n", &v) == GCUT_OK &&
+              v == 4, "+4: %g", v);
+        CHECK(gcut_spec_set_param_str(s, "n", "0.5e1") == GCUT_OK && gcut_spec_get_param(s, "n", &v) == GCUT_OK &&
+              v == 5, "0.5e1: %g", v);
+        CHECK(gcut_spec_set_param_str(s, "n", "7.") == GCUT_OK && gcut_spec_get_param(s, "n", &v) == GCUT_OK &&
+              v == 7, "7.: %g", v);
+    }
     CHECK(gcut_spec_set_param_str(s, "n", "6") == GCUT_OK, "set n");
     CHECK(bind(s, "ia", &G) == GCUT_EINVAL && strstr(gcut_spec_errmsg(s), "input 'ia' is rgb") != NULL,
           "channels: %s", gcut_spec_errmsg(s));

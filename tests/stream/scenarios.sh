@@ -152,6 +152,11 @@ PYEOF
     $S "$SPEC" --quiet --status-period "$bad" 2>/dev/null || rc=$?
     [ "$rc" = 2 ] || { echo "--status-period '$bad': exit $rc"; return 1; }
   done
+  for bad in 0x10 inf nan " 8" 8e ""; do   # --set values are decimal, as in gcut run
+    rc=0
+    $S "$SPEC" --quiet --set "disparities=$bad" 2>/dev/null || rc=$?
+    [ "$rc" = 2 ] || { echo "--set disparities='$bad': exit $rc"; return 1; }
+  done
   # video: a lossless (FFV1) side-by-side stereo video of the same frames, made
   # with Python's cv2 when it is installed (opencv-python-headless)
   if $PY -c "import cv2" 2>/dev/null; then
