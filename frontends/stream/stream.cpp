@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -372,11 +373,18 @@ private:
 struct Stream {
     Options o;
     lcm_t *lin = nullptr, *lout = nullptr;
+    // --lcm-out file://PATH?mode=w|a: the log is written here, through LCM's
+    // eventlog calls, instead of LCM's file provider, whose publish reports
+    // success when the write fails (a full disk, /dev/full)
+    lcm_eventlog_t *log_out = nullptr;
     std::mutex pub_m;
     std::unique_ptr<gcs::Compute> compute;
     std::unique_ptr<FrameQueue> queue;
     std::atomic<long> received{0}, done{0}, dropped{0}, other{0}, bad{0};
     std::atomic<long> failed{0};         // received frames whose decode or run failed
+                                         // or whose result could not be published
+    std::atomic<long> unpublished{0};    // of those, results LCM refused to send/write
+    std::atomic<long> status_unpublished{0}; // status messages LCM refused
     std::atomic<long> refused{0};        // received, not queued (block policy at shutdown)
     std::atomic<bool> source_failed{false}; // a files/video source could not be read
     std::atomic<bool> input_done{false};
@@ -427,10 +435,38 @@ void print_profile(const Stream &s)
     }
 }
 
-void publish_raw(Stream &s, const std::string &ch, const std::vector<unsigned char> &buf)
+// false when LCM could not send (or write) the message
+bool publish_raw(Stream &s, const std::string &ch, const std::vector<unsigned char> &buf)
 {
     std::lock_guard<std::mutex> lk(s.pub_m);
-    lcm_publish(s.lout, ch.c_str(), buf.data(), (unsigned)buf.size());
+    if (s.log_out) {
+        lcm_eventlog_event_t e;
+        e.eventnum = 0;   // numbered by the call
+        e.timestamp = now_us();
+        e.channellen = (int32_t)ch.size();
+        e.datalen = (int32_t)buf.size();
+        e.channel = const_cast<char *>(ch.c_str());
+        e.data = const_cast<unsigned char *>(buf.data());
+        return lcm_eventlog_write_event(s.log_out, &e) == 0 && std::fflush(s.log_out->f) == 0 &&
+               !std::ferror(s.log_out->f);
+    }
+    return lcm_publish(s.lout, ch.c_str(), buf.data(), (unsigned)buf.size()) == 0;
+}
+
+// "file://PATH?mode=w" (or mode=a) -> PATH and "w"; false for any other URL
+bool file_log_url(const std::string &url, std::string &path, std::string &mode)
+{
+    if (url.compare(0, 7, "file://") != 0) return false;
+    size_t q = url.find('?');
+    path = url.substr(7, q == std::string::npos ? std::string::npos : q - 7);
+    mode.clear();
+    for (size_t k = q; k != std::string::npos && k < url.size();) {
+        size_t e = url.find('&', k + 1);
+        std::string kv = url.substr(k + 1, e == std::string::npos ? std::string::npos : e - k - 1);
+        if (kv == "mode=w" || kv == "mode=a") mode = kv.substr(5);
+        k = e;
+    }
+    return !path.empty() && !mode.empty();
 }
 
 template <class T> std::vector<unsigned char> encode(const T &m)
@@ -487,7 +523,7 @@ void send_status(Stream &s, int level, const std::string &code, const std::strin
     }
     if (level >= gcut_msgs::status_t::WARNING && !s.o.quiet)
         std::fprintf(stderr, "gcut-stream: %s: %s\n", code.c_str(), text.c_str());
-    publish_raw(s, s.o.status, encode(st));
+    if (!publish_raw(s, s.o.status, encode(st))) s.status_unpublished++;
 }
 
 void bad_input(Stream &s, const std::string &code, const std::string &text, int64_t fid,
@@ -813,7 +849,15 @@ bool compute_frame(Stream &s, Frame *f)
     m.seconds_total = (m.publish_us - f->receive_us) * 1e-6;
     std::vector<unsigned char> buf = encode(m);
     double c4 = thread_cpu_s();
-    publish_raw(s, s.o.out, buf);
+    if (!publish_raw(s, s.o.out, buf)) {
+        // the result is lost: a failed frame, and the exit status says so
+        s.unpublished++;
+        send_status(s, gcut_msgs::status_t::ERROR, "publish",
+                    "frame " + std::to_string(f->frame_id) + ": the result (" +
+                        std::to_string(buf.size()) + " bytes) could not be published on " + s.o.out,
+                    f->frame_id, s.o.out);
+        return false;
+    }
     double c5 = thread_cpu_s(), t5 = mono_s();
     if (s.o.profile) {
         std::lock_guard<std::mutex> lk(s.lat_m);
@@ -1067,7 +1111,16 @@ int main(int argc, char **argv)
         return 1;
     }
     s.lout = s.lin;
-    if (!s.o.lcm_out_url.empty()) {
+    std::string log_path, log_mode;
+    if (!s.o.lcm_out_url.empty() && file_log_url(s.o.lcm_out_url, log_path, log_mode)) {
+        s.log_out = lcm_eventlog_create(log_path.c_str(), log_mode.c_str());
+        if (!s.log_out) {
+            std::fprintf(stderr, "gcut-stream: cannot open LCM log '%s' for writing: %s\n",
+                         log_path.c_str(), std::strerror(errno));
+            lcm_destroy(s.lin);
+            return 1;
+        }
+    } else if (!s.o.lcm_out_url.empty()) {
         s.lout = lcm_create(s.o.lcm_out_url.c_str());
         if (!s.lout) {
             std::fprintf(stderr, "gcut-stream: cannot open LCM '%s'\n", s.o.lcm_out_url.c_str());
@@ -1135,16 +1188,24 @@ int main(int argc, char **argv)
                       : s.source_failed ? "source failed" : "end of input";
     send_status(s, gcut_msgs::status_t::INFO, "shutdown",
                 why + "; " + std::to_string(left) + " queued frame(s) not computed; " +
-                    std::to_string((long)s.failed) + " frame(s) failed");
+                    std::to_string((long)s.failed) + " frame(s) failed (" +
+                    std::to_string((long)s.unpublished) + " result(s) not published)");
     if (sub_in) lcm_unsubscribe(s.lin, sub_in);
     lcm_unsubscribe(s.lin, sub_par);
-    if (s.lout != s.lin) lcm_destroy(s.lout);
+    if (s.log_out) {
+        lcm_eventlog_destroy(s.log_out);   // every message was flushed when written
+    } else if (s.lout != s.lin) {
+        lcm_destroy(s.lout);
+    }
     lcm_destroy(s.lin);
     if (s.o.profile) print_profile(s);
     if (!s.o.quiet)
         std::fprintf(stderr, "gcut-stream: %s; received=%ld done=%ld dropped=%ld failed=%ld "
-                     "left=%ld other=%ld bad=%ld\n",
+                     "left=%ld other=%ld bad=%ld unpublished=%ld\n",
                      why.c_str(), (long)s.received, (long)s.done, (long)s.dropped, (long)s.failed,
-                     (long)left, (long)s.other, (long)s.bad);
-    return s.source_failed ? 1 : 0;
+                     (long)left, (long)s.other, (long)s.bad, (long)s.unpublished);
+    if (s.unpublished > 0 || s.status_unpublished > 0)   // even with --quiet: why the exit status is 1
+        std::fprintf(stderr, "gcut-stream: %ld result(s) and %ld status message(s) could not be "
+                     "published\n", (long)s.unpublished, (long)s.status_unpublished);
+    return s.source_failed || s.unpublished > 0 || s.status_unpublished > 0 ? 1 : 0;
 }

@@ -146,6 +146,15 @@ PYEOF
   rc=0
   $S "$SPEC" --lcm "file://$d/none.lcmlog" --quiet "${SETS[@]}" 2>/dev/null || rc=$?
   [ "$rc" = 2 ] || { echo "file:// log without --lcm-out: exit $rc"; return 1; }
+  # results that cannot be written (a full disk) are failed frames and exit 1 (LCM's
+  # file provider reported success: the frames were counted as done)
+  if [ -w /dev/full ]; then
+    rc=0
+    $S "$SPEC" --source "files:$T/rt/in/{camera}_*.png" --lcm-out "file:///dev/full?mode=w" --quiet \
+       "${SETS[@]}" 2>"$d/full.err" || rc=$?
+    [ "$rc" = 1 ] && grep -q "5 result(s) and .* status message(s) could not be published" "$d/full.err" ||
+      { echo "--lcm-out /dev/full: exit $rc: $(cat "$d/full.err")"; return 1; }
+  fi
   local bad
   for bad in 5s 0 -1 ""; do   # a bad command line is exit 2 (5s was read as 5)
     rc=0
