@@ -4,7 +4,7 @@ import ctypes
 
 from . import _ffi
 from ._ffi import fn, count_arg
-from .errors import InvalidArgument, MisuseError
+from .errors import Cancelled, InvalidArgument, MisuseError
 
 
 class Handle(object):
@@ -68,6 +68,30 @@ class Handle(object):
         if st:
             _ffi.raise_for(st, prefix=c_create + ": ")
         return h
+
+    def _call_running(self, name, *args):
+        """fn(name)(handle, *args), a C call that may call back into Python (progress):
+        close() is refused until it returns."""
+        self._running = True
+        try:
+            return fn(name)(self._handle(), *args)
+        finally:
+            self._running = False
+
+    @staticmethod
+    def _cancelled_by(exc, cause):
+        """What to raise for the Cancelled exc of a run whose progress callback raised
+        cause (None: it asked to stop): exc itself, cause when it is not an Exception
+        (KeyboardInterrupt, SystemExit propagate), else a Cancelled chained to it."""
+        if cause is None:
+            return exc
+        if not isinstance(cause, Exception):
+            return cause
+        err = Cancelled("%s (the progress callback raised %s: %s)"
+                        % (exc.message, type(cause).__name__, cause))
+        err.__cause__ = cause            # as "raise err from cause"
+        err.__suppress_context__ = True
+        return err
 
     def _handle(self):
         if not self._h:

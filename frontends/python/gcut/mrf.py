@@ -226,20 +226,11 @@ class MRF(Handle):
         self._progress_exc = None
         try:
             try:
-                self._running = True
-                try:
-                    st = fn("gcut_mrf_optimize")(self._handle(), opt, ctypes.byref(e))
-                finally:
-                    self._running = False
+                st = self._call_running("gcut_mrf_optimize", opt, ctypes.byref(e))
                 self._check(st, "optimize(%s)" % (optimizer,))
             except Cancelled as exc:
                 cause, self._progress_exc = self._progress_exc, None
-                if cause is None:
-                    raise
-                if not isinstance(cause, Exception):   # KeyboardInterrupt, SystemExit
-                    raise cause
-                raise Cancelled("%s (the progress callback raised %s: %s)"
-                                % (exc.message, type(cause).__name__, cause)) from cause
+                raise self._cancelled_by(exc, cause)
         finally:
             if progress is not None:          # a one-off callback: the one set before returns
                 self.set_progress(previous)

@@ -527,19 +527,10 @@ class Spec(Handle):
         e = ctypes.c_double()
         try:
             try:
-                self._running = True
-                try:
-                    st = fn("gcut_spec_run")(self._handle(), ctypes.byref(e))
-                finally:
-                    self._running = False
+                st = self._call_running("gcut_spec_run", ctypes.byref(e))
                 self._check(st, "run")
             except Cancelled as exc:
-                if not raised:
-                    raise
-                if not isinstance(raised[0], Exception):   # KeyboardInterrupt, SystemExit
-                    raise raised[0]
-                raise Cancelled("%s (the progress callback raised %s: %s)"
-                                % (exc.message, type(raised[0]).__name__, raised[0])) from raised[0]
+                raise self._cancelled_by(exc, raised[0] if raised else None)
         finally:
             if cb is not None:
                 fn("gcut_spec_set_progress")(self._h, _ffi.PROGRESS_FN(), None)
