@@ -1,5 +1,6 @@
 // cli_util.cpp -- small helpers shared by the gcut subcommands.
 #include "cli_util.hpp"
+#include "../common/decimal.hpp"
 
 #include <cerrno>
 #include <sys/stat.h>
@@ -84,30 +85,9 @@ long parse_long(const std::string &opt, const std::string &v, long lo, long hi) 
     return x;
 }
 
-// Decimal text only ([+-]digits[.digits][e[+-]digits]), as the spec parameters take
-// it: strtod alone would also read hex ("0x10"), inf, nan and leading blanks.
-static bool is_decimal(const std::string &v) {
-    size_t k = 0, digits = 0;
-    auto digit = [&](size_t i) { return i < v.size() && v[i] >= '0' && v[i] <= '9'; };
-    if (k < v.size() && (v[k] == '+' || v[k] == '-')) k++;
-    while (digit(k)) { k++; digits++; }
-    if (k < v.size() && v[k] == '.') { k++; while (digit(k)) { k++; digits++; } }
-    if (digits == 0) return false;
-    if (k < v.size() && (v[k] == 'e' || v[k] == 'E')) {
-        k++;
-        if (k < v.size() && (v[k] == '+' || v[k] == '-')) k++;
-        if (!digit(k)) return false;
-        while (digit(k)) k++;
-    }
-    return k == v.size();
-}
-
 double parse_double(const std::string &opt, const std::string &v) {
-    char *end = nullptr;
-    errno = 0;
-    double x = is_decimal(v) ? std::strtod(v.c_str(), &end) : 0;
-    if (!is_decimal(v) || *end != '\0' || errno == ERANGE || !std::isfinite(x))
-        throw UsageError(opt + ": '" + v + "' is not a number");
+    double x = 0;
+    if (!gcut_fe::parse_decimal(v, &x)) throw UsageError(opt + ": '" + v + "' is not a number");
     return x;
 }
 

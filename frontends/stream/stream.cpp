@@ -41,6 +41,7 @@
 #include "gcut_msgs/result_t.hpp"
 #include "gcut_msgs/status_t.hpp"
 
+#include "../common/decimal.hpp"
 #include "compute.hpp"
 #include "msg_decode.h"
 
@@ -129,30 +130,6 @@ bool parse_long(const char *s, long lo, long hi, long *out)
     return true;
 }
 
-// A decimal number as gcut run's --set takes it ([+-]digits[.digits][e[+-]digits],
-// finite): strtod alone would also take hex, inf, nan and leading blanks.
-bool parse_decimal(const std::string &v, double *out)
-{
-    size_t k = 0, digits = 0;
-    auto digit = [&](size_t i) { return i < v.size() && v[i] >= '0' && v[i] <= '9'; };
-    if (k < v.size() && (v[k] == '+' || v[k] == '-')) k++;
-    while (digit(k)) { k++; digits++; }
-    if (k < v.size() && v[k] == '.') { k++; while (digit(k)) { k++; digits++; } }
-    if (digits == 0) return false;
-    if (k < v.size() && (v[k] == 'e' || v[k] == 'E')) {
-        k++;
-        if (k < v.size() && (v[k] == '+' || v[k] == '-')) k++;
-        if (!digit(k)) return false;
-        while (digit(k)) k++;
-    }
-    if (k != v.size()) return false;
-    char *e;
-    double d = std::strtod(v.c_str(), &e);
-    if (*e != '\0' || !std::isfinite(d)) return false;
-    *out = d;
-    return true;
-}
-
 bool parse_set(const std::string &a, gcs::ParamList &sets, std::string &err)
 {
     size_t eq = a.find('=');
@@ -164,7 +141,7 @@ bool parse_set(const std::string &a, gcs::ParamList &sets, std::string &err)
     double d = 0;
     if (v == "true" || v == "on" || v == "yes") d = 1;
     else if (v == "false" || v == "off" || v == "no") d = 0;
-    else if (!parse_decimal(v, &d)) {
+    else if (!gcut_fe::parse_decimal(v, &d)) {
         err = "--set " + a + ": value is not a number (decimal; a boolean as true/false, "
               "on/off, yes/no; a choice by its index)";
         return false;
