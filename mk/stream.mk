@@ -47,7 +47,7 @@ $(STREAM_GEN_STAMP): $(STREAM_TYPES)
 	$(LCM_GEN) -p --ppath $(STREAM_GEN)/python $(STREAM_TYPES)
 	@touch $@
 
-$(BUILD)/obj/stream/%.o: frontends/stream/%.cpp frontends/stream/compute.hpp \
+$(BUILD)/obj/stream/%.o: frontends/stream/%.cpp frontends/stream/compute.hpp frontends/common/decimal.hpp \
                          frontends/stream/msg_decode.h $(STREAM_GEN_STAMP) $(CORE_HDR) \
                          $(STREAM_FLAGS_FILE)
 	@mkdir -p $(@D)
