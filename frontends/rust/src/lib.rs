@@ -3,7 +3,9 @@
 //! Only `std` is used.  The raw declarations mirror `libgc/include/gcut_graph.h`
 //! and `gcut_energy.h`; the safe `Graph` and `Energy` free their handle on drop
 //! and turn a non-zero `gcut_status` into `Err(Error)` carrying the library's
-//! per-handle message.
+//! per-handle message.  Module `spec` runs energy specs (`.gce` files: stereo,
+//! restoration, segmentation, multi-view), module `mrf` the multi-label
+//! optimizers (expansion, swap, exact convex), both with progress callbacks.
 //!
 //! ```no_run
 //! let mut g = gcut_sys::Graph::new().unwrap();
@@ -13,6 +15,10 @@
 //! g.add_edge(n0, n0 + 1, 2.0, 0.0).unwrap();
 //! assert_eq!(g.maxflow().unwrap(), 3.0);
 //! ```
+
+pub mod mrf;
+pub mod progress;
+pub mod spec;
 
 use std::ffi::CStr;
 use std::fmt;
