@@ -17,6 +17,8 @@ missing_apt=""
 for p in $APT_PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing_apt="$missing_apt $p"
 done
+# cargo for the Rust binding's tests (make test-rust): Debian's, unless one is on PATH
+command -v cargo >/dev/null 2>&1 || missing_apt="$missing_apt cargo"
 PY=${PYTHON:-python3}
 missing_pip=""
 pyname() { case "$1" in pillow) echo PIL;; PyMaxflow) echo maxflow;; gco-wrapper) echo gco;;
