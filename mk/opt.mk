@@ -23,7 +23,7 @@ endif
 OPT_LIBS += -pthread
 OPT_OBJ += $(OPT_SRC:libgc/opt/%.c=$(BUILD)/obj/opt/%.o)
 
-$(BUILD)/obj/opt/%.o: libgc/opt/%.c libgc/opt/opt_internal.h $(CORE_HDR)
+$(BUILD)/obj/opt/%.o: libgc/opt/%.c libgc/opt/opt_internal.h $(CORE_HDR) $(FLAGS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(OPT_CFLAGS) -c $< -o $@
 

@@ -7,6 +7,8 @@
 #include "commands.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <cstring>
 #include <iostream>
 #include <memory>
@@ -24,7 +26,10 @@ const char *const MAXFLOW_USAGE =
     "  Solves a DIMACS max-flow problem.  Last line printed:\n"
     "    flow=<value> seconds=<max-flow time> nodes=<N> arcs=<M> read_seconds=<s> ...\n"
     "  --cut OUT   write the minimum cut, one line \"n ID 0|1\" per node (0 = source side)\n"
-    "  --preflow   flow along the rows/columns before BK (default auto: expansion-like graphs)\n";
+    "  --preflow   flow along the rows/columns before BK (default auto: expansion-like graphs)\n"
+    "  --memory-limit BYTES  refuse a graph whose estimate (from the 'p' line and the arc\n"
+    "              lines) is larger, before building it; the solve is held to it too\n"
+    "              (suffix K, M, G, T: powers of 1024)\n";
 
 namespace {
 
@@ -88,6 +93,24 @@ void count_dimacs(const std::string &text, long *n_nodes, long *n_arcs) {
     }
 }
 
+// "2G", "512M", "1e9": bytes, at least 1
+double parse_bytes(const std::string &opt, const std::string &v) {
+    std::string num = v;
+    double mul = 1;
+    if (!num.empty()) {
+        const char *suf = "KMGT";
+        const char *k = std::strchr(suf, std::toupper((unsigned char)num.back()));
+        if (k && *k) {
+            mul = std::pow(1024.0, (double)(k - suf + 1));
+            num.pop_back();
+        }
+    }
+    double x = parse_double(opt, num) * mul;
+    if (!(x >= 1) || !std::isfinite(x))
+        throw UsageError(opt + ": '" + v + "' is not a byte count >= 1 (e.g. 4G, 512M, 1e9)");
+    return x;
+}
+
 void set_option(gcut_graph *g, int opt, double v, const char *flag) {
     gcut_status st = gcut_graph_set_option(g, opt, v);
     if (st != GCUT_OK)
@@ -101,6 +124,7 @@ int cmd_maxflow(const Args &a) {
     std::string file, cut;
     std::string order, algo, preflow;
     long threads = 0;
+    double mem_limit = 0;
     for (size_t i = 0; i < a.size(); ++i) {
         const std::string &s = a[i];
         auto value = [&](const char *name) -> std::string {
@@ -112,6 +136,7 @@ int cmd_maxflow(const Args &a) {
         else if (s == "--threads") threads = parse_long("--threads", value("--threads"), 1, 1024);
         else if (s == "--algo") algo = value("--algo");
         else if (s == "--preflow") preflow = value("--preflow");
+        else if (s == "--memory-limit") mem_limit = parse_bytes("--memory-limit", value("--memory-limit"));
         else if (s == "-h" || s == "--help") { std::cout << MAXFLOW_USAGE; return 0; }
         else if (!s.empty() && s[0] == '-' && s != "-") throw UsageError("unknown option '" + s + "'");
         else if (file.empty()) file = s;
@@ -125,6 +150,19 @@ int cmd_maxflow(const Args &a) {
     double t0 = now_seconds();
     std::string text = file == "-" ? std::string(std::istreambuf_iterator<char>(std::cin), {})
                                    : read_file(file);
+    long n_nodes, n_arcs;
+    count_dimacs(text, &n_nodes, &n_arcs);
+    if (mem_limit > 0) {
+        // before anything is built: the declared nodes and the arc lines present
+        // (each at most one edge), as gcut_graph_estimate_bytes counts them
+        double est = 0;
+        if (n_nodes >= 2 &&
+            gcut_graph_estimate_bytes((double)(n_nodes - 2), (double)n_arcs, &est) == GCUT_OK &&
+            est > mem_limit)
+            throw Error(file + ": a graph of " + std::to_string(n_nodes) + " nodes and " +
+                        std::to_string(n_arcs) + " arcs needs about " + fmt_number(est) +
+                        " bytes, more than --memory-limit " + fmt_number(mem_limit));
+    }
     gcut_graph *raw = nullptr;
     char err[1024] = "";
     gcut_status st = gcut_dimacs_parse(&raw, text.data(), text.size(),
@@ -136,11 +174,10 @@ int cmd_maxflow(const Args &a) {
         throw Error(m && *m ? m : std::string(file + ": ") + gcut_strerror(st));
     }
     double read_s = now_seconds() - t0;
-    long n_nodes, n_arcs;
-    count_dimacs(text, &n_nodes, &n_arcs);
     text.clear();
     text.shrink_to_fit();
 
+    if (mem_limit > 0) set_option(g.get(), GCUT_OPT_MEMORY_LIMIT, mem_limit, "--memory-limit");
     if (algo_c >= 0) set_option(g.get(), GCUT_OPT_ALGORITHM, algo_c, "--algo");
     if (order_c >= 0) set_option(g.get(), GCUT_OPT_ORDER, order_c, "--order");
     if (threads > 0) set_option(g.get(), GCUT_OPT_THREADS, (double)threads, "--threads");

@@ -241,7 +241,9 @@ GCUT_API gcut_status gcut_dimacs_read_file(gcut_graph **out, const char *path,
 GCUT_API gcut_index gcut_dimacs_graph_node(const gcut_graph *g, long id);
 /* After a maxflow, write the minimum cut: one line "n ID 0|1" per DIMACS node
  * 1..N in order (0 = source side; s is 0, t is 1).  GCUT_EMISUSE if g was not read
- * from DIMACS or not solved, GCUT_EIO if the file cannot be written. */
+ * from DIMACS or not solved, GCUT_EIO if the file cannot be written.  The file is
+ * written as PATH.partial and renamed to PATH when complete: on failure PATH is
+ * untouched (an earlier file stays) and PATH.partial removed. */
 GCUT_API gcut_status gcut_dimacs_write_cut(const gcut_graph *g, const char *path);
 
 #ifdef __cplusplus

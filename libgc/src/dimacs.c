@@ -18,6 +18,7 @@
 #include <string.h>
 #include <errno.h>
 #include <math.h>
+#include <float.h>
 #include "graph_internal.h"
 
 typedef struct parser {
@@ -73,10 +74,14 @@ static int parse_long(const char *s, size_t n, long lo, long hi, long *out)
     return 0;
 }
 
-/* Finite number >= 0; 0 on success, -1 malformed, -2 negative/not finite. */
+#define DIMACS_MAX_NUMBER 511 /* characters in a capacity (longer: -3) */
+
+/* Finite number >= 0; 0 on success, -1 malformed, -2 negative/not finite, -3
+ * longer than DIMACS_MAX_NUMBER characters.  A value below the smallest double
+ * (1e-310 is subnormal, 1e-400 is 0) is taken as strtod rounds it; -0 is 0. */
 static int parse_cap(const char *s, size_t n, double *out)
 {
-    char buf[80];
+    char buf[DIMACS_MAX_NUMBER + 1];
     char *end;
     double v = 0;
     size_t k;
@@ -88,7 +93,8 @@ static int parse_cap(const char *s, size_t n, double *out)
         *out = v;
         return 0;
     }
-    if (n == 0 || n >= sizeof buf) return -1;
+    if (n == 0) return -1;
+    if (n >= sizeof buf) return -3;
     for (k = 0; k < n; k++) {
         char c = s[k];
         if (!((c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-'))
@@ -99,8 +105,9 @@ static int parse_cap(const char *s, size_t n, double *out)
     errno = 0;
     v = strtod(buf, &end);
     if (end != buf + n) return -1;
-    if (!(v >= 0) || v == GCUT_INF || (errno == ERANGE && v != 0)) return -2;
-    *out = v;
+    /* ERANGE with a finite result is an underflow (a subnormal or 0): kept */
+    if (!(v >= 0) || v == GCUT_INF || v > DBL_MAX) return -2;
+    *out = v + 0.0; /* -0 -> +0 */
     return 0;
 }
 
@@ -119,11 +126,15 @@ static gcut_status add_st_constant(gcut_graph *g, double cap)
     return GCUT_OK;
 }
 
+/* An internal arc held back until the next one shows whether it is its reverse
+ * (then both become one edge).  line/col: where its capacity is written, and of
+ * the reverse arc's, for the messages of the edge added later. */
 typedef struct pending {
     int have;
     gcut_index u, v;
     double cap, rev;
     int merged;
+    long line, col, rline, rcol;
 } pending;
 
 static gcut_status flush(gcut_graph *g, pending *pe, parser *p)
@@ -132,8 +143,13 @@ static gcut_status flush(gcut_graph *g, pending *pe, parser *p)
     if (!pe->have) return GCUT_OK;
     pe->have = 0;
     st = gcut_graph_add_edge(g, pe->u, pe->v, pe->cap, pe->rev, NULL);
-    if (st != GCUT_OK)
-        return gcut__fail(p->err, st, "%s:%ld: %s", p->name, p->line, gcut_graph_errmsg(g));
+    if (st != GCUT_OK) {
+        if (pe->merged)
+            return gcut__fail(p->err, st, "%s:%ld:%ld: %s (the arc of line %ld:%ld is its reverse)",
+                              p->name, pe->line, pe->col, gcut_graph_errmsg(g), pe->rline, pe->rcol);
+        return gcut__fail(p->err, st, "%s:%ld:%ld: %s", p->name, pe->line, pe->col,
+                          gcut_graph_errmsg(g));
+    }
     return GCUT_OK;
 }
 
@@ -201,16 +217,23 @@ gcut_status gcut_dimacs_parse(gcut_graph **out, const char *text, size_t len, co
                 st = perr(&p, s1, "unexpected text after 'p max N M':", text + s1, end - s1);
                 goto done;
             }
-            /* edge hint M/2: files usually hold both directions of an edge */
-            st = gcut_graph_create(&g, (gcut_index)(N - 2),
-                                   (gcut_index)(M / 2 < (long)(GCUT_INDEX_MAX / 2) ? M / 2 : 0), a);
+            /* edge hint M/2 (files usually hold both directions of an edge), but
+             * never more than the rest of the text can hold: an arc line takes at
+             * least 8 bytes ("a 1 2 3\n"), so a short file that declares 10^9 arcs
+             * reserves nothing much before its arcs are found missing */
+            {
+                long hint = M / 2, room = (long)((len - end) / 8 + 1);
+                if (hint > room) hint = room;
+                if (hint > (long)(GCUT_INDEX_MAX / 2)) hint = 0;
+                st = gcut_graph_create(&g, (gcut_index)(N - 2), (gcut_index)hint, a);
+            }
             if (st == GCUT_OK) {
                 st = gcut_graph_add_nodes(g, (gcut_index)(N - 2), NULL);
-                if (st != GCUT_OK) gcut__format(msg, sizeof msg, "%s:%ld: %s", name, p.line,
-                                                gcut_graph_errmsg(g));
+                if (st != GCUT_OK) gcut__format(msg, sizeof msg, "%s:%ld:%ld: %s", name, p.line,
+                                                (long)(s2 - p.pos) + 1, gcut_graph_errmsg(g));
             } else {
-                gcut__format(msg, sizeof msg, "%s:%ld: cannot create a graph of %ld nodes: %s",
-                             name, p.line, N, gcut_strerror(st));
+                gcut__format(msg, sizeof msg, "%s:%ld:%ld: cannot create a graph of %ld nodes: %s",
+                             name, p.line, (long)(s2 - p.pos) + 1, N - 2, gcut_strerror(st));
             }
             if (st != GCUT_OK) goto done;
             break;
@@ -282,6 +305,7 @@ gcut_status gcut_dimacs_parse(gcut_graph **out, const char *text, size_t len, co
             if (r != 0) {
                 st = l3 == 0 ? perr(&p, s3, "expected the arc capacity", NULL, 0)
                    : r == -1 ? perr(&p, s3, "capacity is not a number:", text + s3, l3)
+                   : r == -3 ? perr(&p, s3, "capacity longer than 511 characters:", text + s3, l3)
                              : perr(&p, s3, "capacity must be finite and >= 0, found", text + s3, l3);
                 goto done;
             }
@@ -319,11 +343,15 @@ gcut_status gcut_dimacs_parse(gcut_graph **out, const char *text, size_t len, co
                 if (pe.have && !pe.merged && pe.u == gv && pe.v == gu) {
                     pe.rev += cap;
                     pe.merged = 1;
+                    pe.rline = p.line;
+                    pe.rcol = (long)(s3 - p.pos) + 1;
                     break;
                 }
                 st = flush(g, &pe, &p);
                 if (st != GCUT_OK) goto done;
                 pe.have = 1; pe.merged = 0; pe.u = gu; pe.v = gv; pe.cap = cap; pe.rev = 0;
+                pe.line = p.line;
+                pe.col = (long)(s3 - p.pos) + 1;
             }
             break;
         }
@@ -447,7 +475,9 @@ gcut_status gcut_dimacs_write_cut(const gcut_graph *g, const char *path)
     gcut_graph *gm = (gcut_graph *)g;
     FILE *f;
     long k;
-    int bad = 0;
+    int bad = 0, err = 0;
+    size_t plen;
+    char *tmp;
     if (g == NULL) return GCUT_EINVAL;
     if (path == NULL) return gcut__fail(gm->errmsg, GCUT_EINVAL, "dimacs_write_cut: NULL path");
     if (g->dimacs_n == 0)
@@ -463,19 +493,35 @@ gcut_status gcut_dimacs_write_cut(const gcut_graph *g, const char *path)
         return gcut__fail(gm->errmsg, GCUT_EMISUSE,
                           "dimacs_write_cut: nodes were added after reading (%ld, file has %ld)",
                           (long)g->n_nodes, g->dimacs_n - 2);
-    f = fopen(path, "w");
-    if (f == NULL)
+    /* the whole file or none: written to PATH.partial, renamed over PATH at the
+     * end (an existing PATH stays as it was when anything fails) */
+    plen = strlen(path);
+    tmp = (char *)gcut__alloc(&gm->mem, plen + sizeof ".partial");
+    if (tmp == NULL)
+        return gcut__fail(gm->errmsg, GCUT_ENOMEM, "dimacs_write_cut: out of memory");
+    memcpy(tmp, path, plen);
+    memcpy(tmp + plen, ".partial", sizeof ".partial");
+    f = fopen(tmp, "w");
+    if (f == NULL) {
+        err = errno;
+        gcut__free(&gm->mem, tmp, plen + sizeof ".partial");
         return gcut__fail(gm->errmsg, GCUT_EIO, "dimacs_write_cut: %s: cannot open: %s", path,
-                          strerror(errno));
+                          strerror(err));
+    }
     for (k = 1; k <= g->dimacs_n && !bad; k++) {
         int side;
         if (k == g->dimacs_s) side = 0;
         else if (k == g->dimacs_t) side = 1;
         else side = gcut_graph_segment(g, gcut_dimacs_graph_node(g, k)) == GCUT_SINK;
-        if (fprintf(f, "n %ld %d\n", k, side) < 0) bad = 1;
+        if (fprintf(f, "n %ld %d\n", k, side) < 0) { bad = 1; err = errno; }
     }
-    if (fclose(f) != 0) bad = 1;
+    if (fclose(f) != 0 && !bad) { bad = 1; err = errno; }
+    if (!bad && rename(tmp, path) != 0) { bad = 2; err = errno; }
+    if (bad) remove(tmp);
+    gcut__free(&gm->mem, tmp, plen + sizeof ".partial");
     if (bad)
-        return gcut__fail(gm->errmsg, GCUT_EIO, "dimacs_write_cut: %s: write error", path);
+        return gcut__fail(gm->errmsg, GCUT_EIO, "dimacs_write_cut: %s: %s: %s", path,
+                          bad == 2 ? "cannot rename the written file onto it" : "write error",
+                          err ? strerror(err) : "unknown error");
     return GCUT_OK;
 }

@@ -267,3 +267,35 @@ def test_version_and_help(gcut):
     assert r.rc == 0 and "maxflow" in r.out
     assert gcut("help", "maxflow").rc == 0
     assert gcut("frobnicate").rc == 2
+
+
+def test_memory_limit(gcut, tmp_path):
+    # 2e8 declared nodes in three lines: refused from the estimate, before ~7 GB are built
+    huge = tmp_path / "huge.max"
+    huge.write_text("p max 200000000 0\nn 1 s\nn 2 t\n")
+    r = gcut("maxflow", huge, "--memory-limit", "1G", timeout=20)
+    assert r.rc == 1 and "200000000 nodes" in r.err and "more than --memory-limit 1073741824" in r.err, r.err
+    small = tmp_path / "small.max"
+    small.write_text("p max 4 3\nn 1 s\nn 4 t\na 1 2 3\na 2 3 2\na 3 4 5\n")
+    r = gcut("maxflow", small, "--memory-limit", "64M", check=True)
+    assert r.last["flow"] == "2"
+    r = gcut("maxflow", small, "--memory-limit", "100")
+    assert r.rc == 1 and "more than --memory-limit 100" in r.err, r.err
+    for bad in ["0", "-1", "1X", "", "nanG"]:
+        r = gcut("maxflow", small, "--memory-limit", bad)
+        assert r.rc == 2 and "--memory-limit" in r.err, (bad, r.err)
+
+
+def test_cut_file_whole_or_none(gcut, tmp_path):
+    small = tmp_path / "small.max"
+    small.write_text("p max 4 3\nn 1 s\nn 4 t\na 1 2 3\na 2 3 2\na 3 4 5\n")
+    cut = tmp_path / "cut.txt"
+    cut.write_text("earlier\n")
+    (tmp_path / "cut.txt.partial").mkdir()      # the temporary file cannot be made
+    r = gcut("maxflow", small, "--cut", cut)
+    assert r.rc == 1 and "cannot write cut" in r.err, r.err
+    assert cut.read_text() == "earlier\n"
+    (tmp_path / "cut.txt.partial").rmdir()
+    gcut("maxflow", small, "--cut", cut, check=True)
+    assert cut.read_text() == "n 1 0\nn 2 0\nn 3 1\nn 4 1\n"
+    assert not (tmp_path / "cut.txt.partial").exists()

@@ -12,6 +12,9 @@
  */
 #include "testutil.h"
 #include <dirent.h>
+#include <math.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 static char *slurp(const char *path, size_t *len)
 {
@@ -191,6 +194,85 @@ static void inline_cases(const char *tmpcut)
     gcut_graph_create(&g, 0, 0, NULL);
     CHECK(gcut_dimacs_write_cut(g, tmpcut) == GCUT_EMISUSE, "write_cut misuse");
     gcut_graph_free(g);
+    /* an edge refused when it is added (it waits for a reverse arc) is reported
+     * at its own line and column, not at the line being read then (or past the end) */
+    st = parse_str("p max 4 3\nn 1 s\nn 4 t\na 2 3 9007199254740992\na 1 2 1\na 3 4 1\n", &g, err, sizeof err);
+    CHECK(st == GCUT_EOVERFLOW && strstr(err, "mem:4:7: add_edge(0, 1): integer capacities") == err,
+          "held-back edge: %s", err);
+    st = parse_str("p max 4 3\nn 1 s\nn 4 t\na 2 3 9007199254740000\na 3 2 9000\na 3 4 1\n", &g, err, sizeof err);
+    CHECK(st == GCUT_EOVERFLOW && strstr(err, "mem:4:7: add_edge(0, 1): ") == err &&
+          strstr(err, "(the arc of line 5:7 is its reverse)") != NULL, "merged edge: %s", err);
+    st = parse_str("p max 4 1\nn 1 s\nn 4 t\na 2 3 9007199254740992\n\nc end\n", &g, err, sizeof err);
+    CHECK(st == GCUT_EOVERFLOW && strstr(err, "mem:4:7: ") == err, "last edge: %s", err);
+    /* a problem line declaring 2e8 arcs in a 30-byte text reserves room for what the
+     * text can hold (it used to ask for ~4 GB before finding the arcs missing) */
+    {
+        count_alloc ca;
+        ca_init(&ca, -1);
+        const char *t = "p max 4 200000000\nn 1 s\nn 2 t\n";
+        st = gcut_dimacs_parse(&g, t, strlen(t), "big", &ca.a, err, sizeof err);
+        CHECK(st == GCUT_EPARSE && strcmp(err, "big:4:1: the problem line declares 200000000 arcs, found 0") == 0,
+              "huge M: %d %s", st, err);
+        CHECK(ca.max_live < (1L << 20), "huge M: %ld bytes reserved", ca.max_live);
+    }
+    /* capacities: a subnormal is a capacity (1e-400 already was: 0), -0 is 0, a very
+     * long number is read, and one past the limit says so */
+    {
+        static char longcap[700];
+        char text[900];
+        memset(longcap, '0', 600);
+        longcap[0] = '5'; longcap[1] = '.'; longcap[80] = '\0';
+        snprintf(text, sizeof text, "p max 3 2\nn 1 s\nn 3 t\na 1 2 1e-310\na 2 3 %s\n", longcap);
+        st = parse_str(text, &g, err, sizeof err);
+        CHECK(st == GCUT_OK, "subnormal / 80 digits: %s", err);
+        if (st == GCUT_OK) {
+            CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK && flow == 1e-310, "subnormal flow %g", flow);
+            gcut_graph_free(g);
+        }
+        st = parse_str("p max 3 2\nn 1 s\nn 3 t\na 1 2 -0\na 2 3 5\n", &g, err, sizeof err);
+        CHECK(st == GCUT_OK, "-0: %s", err);
+        if (st == GCUT_OK) {
+            CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK && flow == 0 && !signbit(flow), "-0 flow %g", flow);
+            gcut_graph_free(g);
+        }
+        memset(longcap, '0', 600);
+        longcap[0] = '5'; longcap[1] = '.'; longcap[600] = '\0';
+        snprintf(text, sizeof text, "p max 3 1\nn 1 s\nn 3 t\na 1 2 %s\n", longcap);
+        st = parse_str(text, &g, err, sizeof err);
+        CHECK(st == GCUT_EPARSE && strstr(err, "mem:4:7: capacity longer than 511 characters: '5.000") == err,
+              "long: %.80s", err);
+    }
+    /* write_cut: the whole file or none; an earlier file survives a failed write */
+    {
+        FILE *f = fopen(tmpcut, "w");
+        char part[1100];
+        size_t len;
+        char *back;
+        fputs("old cut\n", f);
+        fclose(f);
+        st = parse_str("p max 3 1\nn 1 s\nn 3 t\na 1 2 5\n", &g, err, sizeof err);
+        CHECK(st == GCUT_OK && gcut_graph_maxflow(g, 0, &flow) == GCUT_OK, "cut graph: %s", err);
+        if (st == GCUT_OK) {
+            snprintf(part, sizeof part, "%s.partial", tmpcut);
+            f = fopen(part, "w");   /* a directory in its place makes the open fail */
+            if (f) fclose(f);
+            remove(part);
+            CHECK(mkdir(part, 0700) == 0, "mkdir %s", part);
+            CHECK(gcut_dimacs_write_cut(g, tmpcut) == GCUT_EIO, "write_cut onto a blocked .partial");
+            back = slurp(tmpcut, &len);
+            CHECK(back && strcmp(back, "old cut\n") == 0, "old cut file changed: %s", back ? back : "(gone)");
+            free(back);
+            rmdir(part);
+            CHECK(gcut_dimacs_write_cut(g, tmpcut) == GCUT_OK, "write_cut: %s", gcut_graph_errmsg(g));
+            back = slurp(tmpcut, &len);
+            CHECK(back && strcmp(back, "n 1 0\nn 2 0\nn 3 1\n") == 0, "cut: %s", back ? back : "(none)");
+            free(back);
+            f = fopen(part, "r");
+            CHECK(f == NULL, "%s left behind", part);
+            if (f) fclose(f);
+            gcut_graph_free(g);
+        }
+    }
     /* allocation failure at every step of a parse: ENOMEM, no leak */
     {
         const char *t3 = "p max 6 8\nn 1 s\nn 6 t\na 1 2 4\na 1 3 2\na 2 3 1\na 3 2 1\na 2 4 3\na 3 5 3\na 4 6 2\na 5 6 9\n";

@@ -130,8 +130,10 @@ fn check_index_width() -> Result<(), Error> {
     let bits = unsafe { gcut_index_bits() };
     if bits as usize != 8 * std::mem::size_of::<GcutIndex>() {
         return Err(Error { status: GCUT_EINVAL,
-                           message: format!("libgcut uses {}-bit ids; this crate was built for {} (set \
-                                            GCUT_INDEX64)", bits, 8 * std::mem::size_of::<GcutIndex>()) });
+                           message: format!("the libgcut loaded uses {}-bit ids but this crate was built for \
+                                            {}-bit ones: build both alike (`make INDEX64=1` with \
+                                            GCUT_INDEX64=1 for this crate, or neither)",
+                                            bits, 8 * std::mem::size_of::<GcutIndex>()) });
     }
     Ok(())
 }
