@@ -138,10 +138,13 @@ fn check_index_width() -> Result<(), Error> {
     Ok(())
 }
 
-/// An s-t max-flow graph.
+/// An s-t max-flow graph.  `Send` (the library keeps no global state: separate
+/// graphs on separate threads are safe), not `Sync`.
 pub struct Graph {
     h: *mut gcut_graph,
 }
+
+unsafe impl Send for Graph {}
 
 impl Graph {
     pub fn new() -> Result<Graph, Error> {
@@ -222,10 +225,12 @@ impl Drop for Graph {
     }
 }
 
-/// A binary energy with 1-, 2- and 3-variable terms.
+/// A binary energy with 1-, 2- and 3-variable terms.  `Send`, not `Sync`.
 pub struct Energy {
     h: *mut gcut_energy,
 }
+
+unsafe impl Send for Energy {}
 
 impl Energy {
     pub fn new() -> Result<Energy, Error> {

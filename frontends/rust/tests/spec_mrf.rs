@@ -243,3 +243,32 @@ fn spec_errors_are_values() {
     assert!(Array::image(4, 4, 3, vec![0.0; 47]).is_err());
     assert!(Array::image(0, 4, 3, vec![]).is_err());
 }
+
+#[test]
+fn handles_move_to_threads() {
+    // one graph, energy, MRF and spec per thread, built here and solved there
+    let mut g = gcut_sys::Graph::new().unwrap();
+    let n0 = g.add_nodes(2).unwrap();
+    g.add_tweights(n0, 3.0, 1.0).unwrap();
+    g.add_tweights(n0 + 1, 0.0, 5.0).unwrap();
+    g.add_edge(n0, n0 + 1, 2.0, 0.0).unwrap();
+    let mut en = gcut_sys::Energy::new().unwrap();
+    let x = en.add_vars(1).unwrap();
+    en.add_term1(x, 2.0, 1.0).unwrap();
+    let (w, h) = (32usize, 24usize);
+    let (left, right, _) = random_dot(w, h);
+    let mut s = Spec::from_file(&spec_path("stereo-potts.gce")).unwrap();
+    s.set_param("disparities", 8.0).unwrap();
+    s.bind("left", &left).unwrap();
+    s.bind("right", &right).unwrap();
+    let mut m = grid_mrf(2, 1, 2, &[0.0, 1.0, 1.0, 0.0]);
+    m.set_smooth(V_POTTS, 5.0, 0.0).unwrap();
+    let t = std::thread::spawn(move || {
+        (g.maxflow().unwrap(), en.minimize().unwrap(), s.run().unwrap(), m.optimize(OPT_EXPANSION).unwrap())
+    });
+    let (f, e, se, me) = t.join().unwrap();
+    assert_eq!(f, 3.0);
+    assert_eq!(e, 1.0);
+    assert!(se.is_finite());
+    assert_eq!(me, 1.0);
+}
