@@ -371,6 +371,10 @@ static void ip_solve(ip_shared *sh, ip_block *jb)
         }
     } else {
         jb->st = gcut__maxflow_bk(v, GCUT_REUSE_TREES, &jb->flow);
+        /* the flow the block pushed, also when it stopped at an infinite path (the
+           view's flow started at 0; its augmentations stay in g's residuals, so by
+           the cut identity g->flow must count them) */
+        jb->flow = v->flow;
     }
 #ifdef GCUT_OPT_TIMING
     jb->c_bk = thread_cpu() - c1;

@@ -569,6 +569,33 @@ static void test_order_perm(void)
             CHECK(solve(h, meth, &f) == GCUT_EINFINITE, "%s: infinite path not reported", mname[meth]);
             gcut_graph_free(h);
         }
+        /* a block that found the infinite path had pushed finite flow first; once the
+           path is finite, the flow still counts it (the two-thread solve lost it: 7
+           instead of 10).  Nodes 0-1 (finite, 3) and 2-3 (infinite) in the same block,
+           the finite path found first; 5000 nodes so that the plain entry point takes
+           the threads. */
+        for (meth = 0; meth < M_COUNT; meth++) {
+            double f = -1;
+            gcut_index e;
+            gcut_status st;
+            if ((meth == M_AMD || meth == M_METIS) && !gcut_opt_available(meth == M_AMD ? GCUT_ORDER_AMD : GCUT_ORDER_METIS))
+                continue;
+            gcut_graph_create(&h, 0, 0, NULL);
+            gcut_graph_add_nodes(h, 5000, NULL);
+            gcut_graph_add_tweights(h, 0, 5, 0);
+            gcut_graph_add_edge(h, 0, 1, 3, 0, NULL);
+            gcut_graph_add_tweights(h, 1, 0, 3);
+            gcut_graph_add_tweights(h, 2, GCUT_INF, 0);
+            gcut_graph_add_edge(h, 2, 3, GCUT_INF, 0, &e);
+            gcut_graph_add_tweights(h, 3, 0, GCUT_INF);
+            st = solve(h, meth, &f);
+            CHECK(st == GCUT_EINFINITE, "%s: infinite path: %d", mname[meth], st);
+            CHECK(gcut_graph_set_edge_capacity(h, e, 7, 0) == GCUT_OK, "set_edge_capacity");
+            st = solve(h, meth, &f);
+            CHECK(st == GCUT_OK && f == 10, "%s: after the infinite path became finite: flow %g "
+                  "(status %d), expected 10", mname[meth], f, st);
+            gcut_graph_free(h);
+        }
     }
     free(perm);
     free(seen);
