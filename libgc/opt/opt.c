@@ -359,6 +359,12 @@ gcut_status gcut_plan_maxflow(double nodes, double edges, int order, int threads
     gcut_status st = gcut_graph_estimate_bytes(nodes, edges, &b);
     if (st != GCUT_OK) return st;
     if (!(limit >= 0)) return GCUT_EINVAL;
+    if (order < GCUT_ORDER_NONE || order > GCUT_ORDER_METIS || threads < 0) {
+        if (msg != NULL && msg_len > 0)
+            gcut__format(msg, msg_len, "plan: unknown ordering %d or threads %d < 0", order,
+                         threads);
+        return GCUT_EINVAL;
+    }
     /* the core's estimate is the peak of building (CSR conversion included); a solve
        with a temporary copy peaks at the steady graph plus the copy */
     steady = (double)sizeof(gcut_graph) + (nodes + 1) * (double)sizeof(gcut__node) +
@@ -374,8 +380,10 @@ gcut_status gcut_plan_maxflow(double nodes, double edges, int order, int threads
         extra = (nodes + 1) * (double)sizeof(gcut__node) + 2 * edges * (double)sizeof(gcut__arc) +
                 (4 * nodes + 1) * (double)sizeof(gcut_index) + 4 * edges * (double)sizeof(gcut_index);
         if (order == GCUT_ORDER_AMD || order == GCUT_ORDER_METIS) {
+            /* while ordering: perm plus the ordering's arrays and SuiteSparse's
+               workspace (freed before the copy) */
             double e1 = nodes * (double)sizeof(gcut_index) +
-                        (nodes + 1 + 2 * edges) * (double)sizeof(int) * 3.5;
+                        gcut__order_ss_bytes(order, nodes, 2 * edges);
             if (e1 > extra) extra = e1;
         }
     }

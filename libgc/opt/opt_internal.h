@@ -71,6 +71,13 @@ gcut_status gcut__parallel(gcut_graph *g, int threads, double *flow, int *used, 
 
 /* Permutations (order.c).  perm[i] = new id of node i.  g in either arc form. */
 gcut_status gcut__order_compute(gcut_graph *g, int order, gcut_index *perm, int *used);
+/* Bytes SuiteSparse allocates with its own malloc (not the graph's allocator) inside
+   the AMD / METIS ordering of a graph of n nodes and m arcs, an upper estimate (AMD
+   User Guide: about 2.4 m + 8 n integers, measured 2.5 m + 8 n; METIS through CHOLMOD: the pattern copy plus
+   the METIS graph and its work arrays), plus the arrays order.c allocates itself.
+   order.c counts it against GCUT_OPT_MEMORY_LIMIT before the call; the planner
+   (opt.c) uses the same figure.  0 for other orders. */
+double gcut__order_ss_bytes(int order, double n, double m);
 /* Does AUTO reorder this graph?  (sampled arc spans) */
 int gcut__order_auto_wants(const gcut_graph *g);
 

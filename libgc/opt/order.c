@@ -95,7 +95,31 @@ static gcut_status order_bfs(gcut_graph *g, gcut_index *perm)
 
 /* ---- SuiteSparse ------------------------------------------------------------------------ */
 
+double gcut__order_ss_bytes(int order, double n, double m)
+{
+    const double I = (double)sizeof(int);
+    if (order == GCUT_ORDER_AMD)   /* Ap, Ai, P here; amd_order's workspace */
+        return (2 * n + 1 + m) * I + (2.6 * m + 9 * n + 1024) * I;
+    if (order == GCUT_ORDER_METIS) /* P here; the CHOLMOD pattern (upper half); METIS */
+        return n * I + (n + 1 + m / 2) * I + (2 * m + 10 * n + 64) * I;
+    return 0;
+}
+
 #if defined(GCUT_HAVE_SUITESPARSE) && !defined(GCUT_INDEX64)
+/* SuiteSparse allocates its workspace with its own malloc, unseen by the graph's
+ * counting allocator: the estimate is checked against the memory limit first, so a
+ * limit still holds (GCUT_ELIMIT rather than an unaccounted peak). */
+static gcut_status ss_fits(gcut_graph *g, int order, const char *what)
+{
+    double need = gcut__order_ss_bytes(order, (double)g->n_nodes, 2.0 * (double)g->n_edges);
+    if (g->mem.limit > 0 && (double)g->mem.live + need > (double)g->mem.limit)
+        return gcut__fail(g->errmsg, GCUT_ELIMIT,
+                          "%s: the ordering needs about %.15g bytes (SuiteSparse's workspace "
+                          "included) on top of the %.15g in use: over the memory limit of "
+                          "%.15g bytes", what, need, (double)g->mem.live, (double)g->mem.limit);
+    return GCUT_OK;
+}
+
 /* Column pointers = CSR firsts, row indices = heads (the pattern is symmetric: every
  * arc has its sister).  AMD accepts duplicates (multi-edges). */
 static gcut_status order_amd(gcut_graph *g, gcut_index *perm)
@@ -104,7 +128,8 @@ static gcut_status order_amd(gcut_graph *g, gcut_index *perm)
     int *Ap = NULL, *Ai = NULL, *P = NULL, r;
     gcut_index m = 2 * g->n_edges;
     double control[AMD_CONTROL], info[AMD_INFO];
-    gcut_status st;
+    gcut_status st = ss_fits(g, GCUT_ORDER_AMD, "order amd");
+    if (st != GCUT_OK) return st;
     st = gcut__opt_alloc(g, (void **)&Ap, (size_t)n + 1, sizeof(int), "order amd");
     if (st != GCUT_OK) return st;
     st = gcut__opt_alloc(g, (void **)&Ai, (size_t)m, sizeof(int), "order amd");
@@ -139,7 +164,8 @@ static gcut_status order_metis(gcut_graph *g, gcut_index *perm)
     cholmod_sparse *A;
     gcut_index n = g->n_nodes, i, k, m = 2 * g->n_edges;
     int *P = NULL, *Ap, *Ai, ok;
-    gcut_status st = GCUT_OK;
+    gcut_status st = ss_fits(g, GCUT_ORDER_METIS, "order metis");
+    if (st != GCUT_OK) return st;
     cholmod_start(&c);
     c.print = 0;
     A = cholmod_allocate_sparse((size_t)n, (size_t)n, (size_t)(m > 0 ? m : 1), 1, 1, 1,
@@ -224,6 +250,11 @@ gcut_status gcut_graph_compute_order(gcut_graph *g, int order, gcut_index *perm,
     gcut_status st;
     int used;
     if (g == NULL) return GCUT_EINVAL;
+    if (n == 0 && g->n_nodes == 0) { /* nothing to order (perm may be NULL) */
+        if (order < GCUT_ORDER_NONE || order > GCUT_ORDER_METIS)
+            return gcut__fail(g->errmsg, GCUT_EINVAL, "order: unknown ordering %d", order);
+        return GCUT_OK;
+    }
     if (perm == NULL || n != (size_t)g->n_nodes)
         return gcut__fail(g->errmsg, GCUT_EINVAL, "compute_order: perm must have %ld entries",
                           (long)g->n_nodes);

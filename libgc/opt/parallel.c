@@ -851,7 +851,7 @@ gcut_status gcut__parallel(gcut_graph *g, int threads, double *flow, int *used, 
         if (st != GCUT_OK) return st;
         st = parallel_csr(g, flow, extra);
         if (st != GCUT_EUNSUPPORTED) {
-            *used = 2;
+            *used = (st == GCUT_ENOMEM || st == GCUT_ELIMIT) ? 1 : 2; /* no block ran */
             return st;
         }
         *extra = 0;
@@ -869,7 +869,7 @@ gcut_status gcut__parallel(gcut_graph *g, int threads, double *flow, int *used, 
     if (g->all_int) {
         st = parallel_inplace(g, flow, extra);
         if (st != GCUT_EUNSUPPORTED) {
-            *used = 2;
+            *used = (st == GCUT_ENOMEM || st == GCUT_ELIMIT) ? 1 : 2; /* no block ran */
             return st;
         }
         *extra = 0;
@@ -902,7 +902,7 @@ gcut_status gcut__parallel(gcut_graph *g, int threads, double *flow, int *used, 
 #ifdef GCUT_OPT_TIMING
     fprintf(stderr, "parallel: setup %.3f\n", gcut__opt_now() - t_start);
 #endif
-    *used = 2;
+    *used = st == GCUT_OK ? 2 : 1; /* the blocks run only if their copies were made */
     for (b = 0; b < 2; b++)
         *extra += (double)jb[b].sh.bytes + 3.0 * (double)jb[b].ne * (double)sizeof(gcut_index);
     if (st == GCUT_OK) {

@@ -718,6 +718,52 @@ static void test_memory(void)
             CHECK(st == GCUT_ELIMIT, "512^3 N6 should not fit 8 GB");
         }
         CHECK(gcut_plan_maxflow(-1, 0, 0, 1, 0, &b, NULL, 0) == GCUT_EINVAL, "negative nodes");
+        /* an unknown ordering or a negative thread count is an error, not a guess */
+        CHECK(gcut_plan_maxflow(100, 400, 77, 1, 0, &b, msg, sizeof msg) == GCUT_EINVAL &&
+              strstr(msg, "unknown ordering 77") != NULL, "plan order 77: %s", msg);
+        CHECK(gcut_plan_maxflow(100, 400, GCUT_ORDER_NONE, -4, 0, &b, NULL, 0) == GCUT_EINVAL,
+              "plan threads -4");
+        /* an empty graph has an empty order (perm may be NULL) */
+        {
+            gcut_graph *e0;
+            gcut_graph_create(&e0, 0, 0, NULL);
+            CHECK(gcut_graph_compute_order(e0, GCUT_ORDER_BFS, NULL, 0) == GCUT_OK, "empty order: %s",
+                  gcut_graph_errmsg(e0));
+            CHECK(gcut_graph_compute_order(e0, 77, NULL, 0) == GCUT_EINVAL, "empty graph, order 77");
+            gcut_graph_free(e0);
+        }
+        /* AMD / METIS: SuiteSparse's workspace (its own malloc) counts against the limit:
+           a limit that holds the graph, the permutation and the copy but not the
+           ordering's workspace is refused with GCUT_ELIMIT before SuiteSparse runs */
+        {
+            int ord;
+            for (ord = GCUT_ORDER_AMD; ord <= GCUT_ORDER_METIS; ord++) {
+                gcut_graph *h;
+                gcut_index i, nn = 20000;
+                double f0 = -1, need, used0;
+                gcut_status s2;
+                if (!gcut_opt_available(ord)) continue;
+                gcut_graph_create(&h, nn, 40 * nn, NULL);
+                gcut_graph_add_nodes(h, nn, NULL);
+                /* dense: 40 edges per node, so the workspace outweighs the copy's nodes */
+                for (i = 0; i < nn; i++) {
+                    gcut_index k;
+                    for (k = 1; k <= 40; k++) gcut_graph_add_edge(h, i, (i + k * 37) % nn, 1, 1, NULL);
+                    gcut_graph_add_tweights(h, i, i % 3 == 0 ? 2 : 0, i % 3 == 1 ? 2 : 0);
+                }
+                gcut_graph_set_option(h, GCUT_OPT_ALGORITHM, GCUT_ALGO_BK);
+                used0 = (double)gcut_graph_memory_used(h);
+                need = 4.0 * (2.6 * 80.0 * nn); /* below the AMD/METIS workspace estimate */
+                gcut_graph_set_option(h, GCUT_OPT_MEMORY_LIMIT, used0 + need * 0.5);
+                s2 = gcut_graph_maxflow_ordered(h, ord, &f0, NULL);
+                CHECK(s2 == GCUT_ELIMIT && strstr(gcut_graph_errmsg(h), "SuiteSparse") != NULL,
+                      "order %d under a limit below its workspace: %d %s", ord, s2, gcut_graph_errmsg(h));
+                gcut_graph_set_option(h, GCUT_OPT_MEMORY_LIMIT, 0);
+                s2 = gcut_graph_maxflow_ordered(h, ord, &f0, NULL);
+                CHECK(s2 == GCUT_OK, "order %d without a limit: %s", ord, gcut_graph_errmsg(h));
+                gcut_graph_free(h);
+            }
+        }
         CHECK(gcut_plan_grid(NULL, 2, 1, 4, 0, 1, 0, &b, NULL, 0) == GCUT_EINVAL, "NULL dims");
     }
 }
