@@ -3,19 +3,8 @@
 // coming back as statuses with messages (never a crash).
 use gcut_sys::*;
 
-/// Small deterministic generator (xorshift64*), so the test needs no crate.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545F4914F6CDD1D)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-}
+mod common;
+use common::Rng;
 
 /// Edmonds-Karp on a dense capacity matrix; node n = source, n+1 = sink.
 fn edmonds_karp(cap: &mut Vec<Vec<f64>>, s: usize, t: usize) -> f64 {

@@ -11,18 +11,8 @@ const GCUT_EPARSE: i32 = 7;
 const GCUT_ERANGE: i32 = 3;
 const GCUT_ECANCELLED: i32 = 10;
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545F4914F6CDD1D)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-}
+mod common;
+use common::Rng;
 
 /// E(f) on a w x h 4-connected grid with unit weights.
 fn energy(w: usize, h: usize, l: usize, d: &[f64], v: &dyn Fn(usize, usize) -> f64, f: &[usize]) -> f64 {
