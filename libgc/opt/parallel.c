@@ -932,6 +932,13 @@ gcut_status gcut__parallel(gcut_graph *g, int threads, double *flow, int *used, 
         if (jb[0].st == GCUT_OK) g->flow += jb[0].flow;
         if (jb[1].st == GCUT_OK) g->flow += jb[1].flow;
         g->solved = 0;
+        /* no queue or mark survives (as ip_gather leaves it): the next solve is fresh */
+        g->q1_first = g->q1_last = g->q2_first = g->q2_last = GCUT__NONE;
+        g->n_changed = 0;
+        for (a = 0; a < g->n_nodes; a++) {
+            g->nodes[a].next = GCUT__NONE;
+            g->nodes[a].changed = 0;
+        }
         return st;
     }
     g->flow += jb[0].flow + jb[1].flow;
