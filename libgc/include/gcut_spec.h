@@ -207,8 +207,9 @@ GCUT_API gcut_status gcut_spec_bind_view(gcut_spec *s, const char *name, int vie
  * *energy (may be NULL) gets the energy of the result. */
 GCUT_API gcut_status gcut_spec_build(gcut_spec *s);
 /* The callback is called after every move (gcut_mrf_set_progress); for the scene
- * models (kz, multicam) after every expansion move, for roy once after its one
- * max-flow.  Non-zero cancels: GCUT_ECANCELLED, the best result so far readable. */
+ * models (kz, multicam) after every expansion move, for roy and the binary model
+ * once after their one max-flow (label -1).  Non-zero cancels: GCUT_ECANCELLED, the
+ * best result so far readable (for roy and binary: the whole result). */
 GCUT_API gcut_status gcut_spec_set_progress(gcut_spec *s, gcut_progress_fn fn, void *ud);
 GCUT_API gcut_status gcut_spec_run(gcut_spec *s, double *energy);
 

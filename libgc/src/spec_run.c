@@ -118,6 +118,9 @@ static gcut_status run_binary(gcut_spec *s, int *labels)
     for (p = 0; p < n; p++) labels[p] = seg[p] == GCUT_SINK ? 1 : 0;
     s->energy = gcut__spec_energy(s, labels);
     s->cycles = 1;
+    /* one max-flow: the callback once, when it is done (as roy); non-zero cancels */
+    if (s->progress != NULL && s->progress(s->progress_ud, 1, -1, s->energy) != 0)
+        st = gcut__spec_err(s, GCUT_ECANCELLED, 0, 0, "run cancelled by the progress callback%s", "");
     goto done;
 fail:
     st = gcut__spec_err(s, st, 0, 0, "graph cut: %s", gcut_graph_errmsg(g));

@@ -759,8 +759,10 @@ static gcut_status run_roy(gcut_spec *s, int *labels)
     if (st != GCUT_OK) return gcut__spec_err(s, st, s->model_line, s->model_col, "roy: %s", eb);
     s->energy = e;
     s->cycles = 1;
-    /* one max-flow: reported once when it is done, as the exact optimizer does */
-    if (s->progress != NULL) (void)s->progress(s->progress_ud, 1, -1, e);
+    /* one max-flow: reported once when it is done; non-zero is a cancel as for the
+       other models (GCUT_ECANCELLED, the result -- here the whole one -- readable) */
+    if (s->progress != NULL && s->progress(s->progress_ud, 1, -1, e) != 0)
+        return gcut__spec_err(s, GCUT_ECANCELLED, 0, 0, "run cancelled by the progress callback%s", "");
     return GCUT_OK;
 }
 

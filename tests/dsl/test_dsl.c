@@ -228,6 +228,15 @@ static double brute(int W, int H, int L, const double *D, const double *V, const
     return best;
 }
 
+/* ud = int[2]: calls made, cancel (non-zero) */
+static int binary_progress(void *ud, int cycle, int label, double energy)
+{
+    int *c = (int *)ud;
+    (void)cycle; (void)label; (void)energy;
+    c[0]++;
+    return c[1];
+}
+
 static void test_binary_brute(void)
 {
     int trial;
@@ -266,6 +275,22 @@ static void test_binary_brute(void)
             CHECK(gcut_spec_output(s, 0, NULL, &o) == GCUT_OK, "output");
             for (i = 0; i < 12; i++)
                 if (fixed[i] >= 0) CHECK(o.data[i] == fixed[i] * 255, "seed %d not kept", i);
+        }
+        if (trial == 0) { /* the callback: once, after the cut; non-zero cancels, result kept */
+            int calls[2] = {0, 0};
+            double e2 = -1;
+            gcut_spec_set_progress(s, binary_progress, calls);
+            CHECK(gcut_spec_run(s, &e2) == GCUT_OK && calls[0] == 1 && e2 == e, "binary progress: %d calls",
+                  calls[0]);
+            calls[0] = 0; calls[1] = 1;
+            CHECK(gcut_spec_run(s, &e2) == GCUT_ECANCELLED && calls[0] == 1 && e2 == e &&
+                      strstr(gcut_spec_errmsg(s), "cancelled") != NULL,
+                  "binary cancel: %d calls, E %g (%s)", calls[0], e2, gcut_spec_errmsg(s));
+            {
+                gcut_array o;
+                CHECK(gcut_spec_output(s, 0, NULL, &o) == GCUT_OK, "output after a cancel");
+            }
+            gcut_spec_set_progress(s, NULL, NULL);
         }
         gcut_spec_free(s);
         free(I.v); free(S.v);

@@ -268,6 +268,18 @@ static void test_roy(float *views[NV], const double off[NV], double K)
         gcut_spec_set_progress(s, NULL, NULL);
         CHECK(st == GCUT_OK && P.calls == 1 && P.last == e_spec, "roy progress: st %d calls %d last %g E %g",
               st, P.calls, P.last, e_spec);
+        /* a cancel is a cancel here too (it was ignored): GCUT_ECANCELLED, result readable */
+        memset(&P, 0, sizeof P);
+        P.cancel_at = 1;
+        gcut_spec_set_progress(s, count_progress, &P);
+        st = gcut_spec_run(s, NULL);
+        gcut_spec_set_progress(s, NULL, NULL);
+        {
+            gcut_array o;
+            CHECK(st == GCUT_ECANCELLED && P.calls == 1 && strstr(gcut_spec_errmsg(s), "cancelled") != NULL &&
+                      gcut_spec_output(s, -1, NULL, &o) == GCUT_OK,
+                  "roy cancel: st %d calls %d (%s)", st, P.calls, gcut_spec_errmsg(s));
+        }
     }
     st = gcut_spec_run(s, &e_spec);
     CHECK(st == GCUT_OK, "roy run: %s", gcut_spec_errmsg(s));

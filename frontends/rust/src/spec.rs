@@ -124,7 +124,15 @@ impl Array {
     }
 
     /// The C view of this array (valid while `self` is borrowed; the library copies it).
+    /// The fields are public, so the sizes are checked against `data` again here: the
+    /// library reads w * h * d * c samples from the pointer.
     fn as_c(&self) -> Result<gcut_array, Error> {
+        let n = self.w.checked_mul(self.h).and_then(|x| x.checked_mul(self.d)).and_then(|x| x.checked_mul(self.c));
+        if self.w == 0 || self.h == 0 || self.d == 0 || self.c == 0 || n != Some(self.data.len()) {
+            return Err(invalid(format!("array {}x{}x{} with {} channel(s) needs {} samples, got {}",
+                                       self.w, self.h, self.d, self.c,
+                                       n.map_or("too many".to_string(), |v| v.to_string()), self.data.len())));
+        }
         Ok(gcut_array {
             w: to_index("array width", self.w)?,
             h: to_index("array height", self.h)?,
@@ -171,10 +179,11 @@ impl Spec {
         Ok(Spec { h })
     }
 
-    /// Parses spec text; `name` is used in messages (`name:line:col: ...`).
+    /// Parses spec text; `name` is used in messages (`name:line:col: ...`; "" gives
+    /// "<spec>").
     pub fn parse(spec_text: &str, name: &str) -> Result<Spec, Error> {
         check_index_width()?;
-        let n = c_string("spec name", name)?;
+        let n = c_string("spec name", if name.is_empty() { "<spec>" } else { name })?;
         let mut h = ptr::null_mut();
         let mut d = empty_diag();
         let st = unsafe {
@@ -270,7 +279,8 @@ impl Spec {
 
     /// `run` with a callback after every move: `f(cycle, label, energy)` returns
     /// `true` to go on, `false` to stop (then `Err` with GCUT_ECANCELLED; the best
-    /// result so far can be read).  A panic in `f` stops the run and is resumed
+    /// result so far can be read).  The binary and Roy-Cox models make one max-flow
+    /// and call it once, after it (label -1).  A panic in `f` stops the run and is resumed
     /// here once the library has returned (the spec stays usable).
     pub fn run_with_progress<F: FnMut(i32, i32, f64) -> bool>(&mut self, f: F) -> Result<f64, Error> {
         let h = self.h;
@@ -314,6 +324,11 @@ impl Spec {
     /// The labeling the next run starts from (warm start), one label index per site.
     pub fn set_labels(&mut self, labels: &[i32]) -> Result<(), Error> {
         self.check(unsafe { gcut_spec_set_labels(self.h, labels.as_ptr(), labels.len()) })
+    }
+
+    /// Forgets a labeling given by `set_labels` (the next run starts cold).
+    pub fn clear_labels(&mut self) -> Result<(), Error> {
+        self.check(unsafe { gcut_spec_set_labels(self.h, ptr::null(), 0) })
     }
 }
 

@@ -262,3 +262,49 @@ fn handles_move_to_threads() {
     assert!(se.is_finite());
     assert_eq!(me, 1.0);
 }
+
+#[test]
+fn arrays_are_checked_when_bound() {
+    // the fields are public: sizes changed after Array::new are checked again, so the
+    // library never reads past the samples (it read 16M floats from an empty Vec)
+    let mut s = Spec::from_file(&spec_path("restore-potts.gce")).unwrap();
+    let mut a = Array::image(4, 4, 1, vec![0.0; 16]).unwrap();
+    a.w = 4096;
+    a.h = 4096;
+    let e = s.bind("image", &a).unwrap_err();
+    assert_eq!(e.status, GCUT_EINVAL);
+    assert!(e.message.contains("needs 16777216 samples, got 16"), "{}", e.message);
+    let b = Array { w: 64, h: 64, d: 1, c: 3, data: Vec::new() };
+    let mut m = Spec::from_file(&spec_path("multicam.gce")).unwrap();
+    assert!(m.bind_view("views", 0, &b, None).unwrap_err().message.contains("needs 12288 samples, got 0"));
+    let c = Array { w: usize::MAX, h: 2, d: 1, c: 1, data: Vec::new() };
+    assert!(s.bind("image", &c).is_err());
+}
+
+#[test]
+fn one_maxflow_models_report_and_cancel() {
+    // roy: one max-flow, the callback once after it; false is a cancel with the result kept
+    let (w, h) = (32usize, 24usize);
+    let (left, right, _) = random_dot(w, h);
+    let mut s = Spec::from_file(&spec_path("roy.gce")).unwrap();
+    s.set_param("disparities", 8.0).unwrap();
+    s.bind("left", &left).unwrap();
+    s.bind("right", &right).unwrap();
+    let mut calls = 0;
+    let e = s.run_with_progress(|_c, l, _e| { calls += 1; assert_eq!(l, -1); true }).unwrap();
+    assert_eq!(calls, 1);
+    let err = s.run_with_progress(|_c, _l, _e| false).unwrap_err();
+    assert_eq!(err.status, GCUT_ECANCELLED, "{}", err.message);
+    assert_eq!(s.output("label").unwrap().data.len(), w * h);
+    assert!(e.is_finite());
+    // warm start cleared
+    let mut k = Spec::from_file(&spec_path("stereo-potts.gce")).unwrap();
+    k.set_param("disparities", 8.0).unwrap();
+    k.bind("left", &left).unwrap();
+    k.bind("right", &right).unwrap();
+    k.set_labels(&vec![0; w * h]).unwrap();
+    k.clear_labels().unwrap();
+    k.run().unwrap();
+    let e = Spec::parse("nonsense", "").err().unwrap();
+    assert!(e.message.starts_with("<spec>:1:"), "{}", e.message);
+}
