@@ -116,7 +116,7 @@ check-c89:
 	$(CXX) -std=c++11 -pedantic -Wall -Wextra -Werror -Ilibgc/include -c $(BUILD)/c89/hdr.cpp -o $(BUILD)/c89/hdr.o
 	@rm -f $(BUILD)/c89/core_all.o && ld -r -o $(BUILD)/c89-core_all.o $(BUILD)/c89/[!h]*.o && mv $(BUILD)/c89-core_all.o $(BUILD)/c89/core_all.o
 	@# libc beyond C89: madvise (POSIX, Linux only: libgc/src/mem_hint.c)
-	@nm -u $(BUILD)/c89/core_all.o | awk '{print $$2}' | grep -vxE '(mem(cpy|move|set|cmp|chr)|str[a-z]*|malloc|calloc|realloc|free|f?printf|v?s?printf|sscanf|f(open|close|read|write|seek|tell|error|gets|puts|putc|getc|flush|eof)|clock|time|sqrt|log|exp|pow|floor|ceil|fabs|fmod|sin|cos|atan2?|qsort|strto[a-z]*|ato[fil]|is(space|digit|alpha|alnum|upper|lower|print|xdigit)|to(lower|upper)|abs|labs|getenv|remove|rename|madvise|__[A-Za-z0-9_]+)' > $(BUILD)/c89/nonlibc.txt || true
+	@nm -u $(BUILD)/c89/core_all.o | awk '{print $$2}' | grep -vxE '(mem(cpy|move|set|cmp|chr)|str[a-z]*|malloc|calloc|realloc|free|f?printf|v?s?printf|sscanf|f(open|close|read|write|seek|tell|error|gets|puts|putc|getc|flush|eof)|clock|time|sqrt|log|exp|pow|floor|ceil|fabs|fmod|sin|cos|atan2?|qsort|strto[a-z]*|ato[fil]|is(space|digit|alpha|alnum|upper|lower|print|xdigit)|to(lower|upper)|abs|labs|getenv|remove|rename|localeconv|madvise|__[A-Za-z0-9_]+)' > $(BUILD)/c89/nonlibc.txt || true
 	@if [ -s $(BUILD)/c89/nonlibc.txt ]; then cat $(BUILD)/c89/nonlibc.txt; \
 	  echo "check-c89: core references symbols beyond libc (above)"; exit 1; fi
 	@echo "check-c89: core OK as C89/C99/C11, header OK from C++11"

@@ -96,9 +96,20 @@ test-core-csr: $(BUILD)/tests/csr/test_maxflow $(BUILD)/tests/csr/test_graph_api
 	$(BUILD)/tests/csr/test_preflow 600 6
 	$(BUILD)/tests/csr/test_graph_api
 
+# Numbers under a decimal-comma LC_NUMERIC (de_DE made with localedef from Debian's
+# locales package into build/locale; skipped with a message when it cannot be made).
+$(BUILD)/tests/test_locale: tests/core/test_locale.c tests/core/testutil.h $(LIB_A) $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CORE_TEST_CFLAGS) -o $@ tests/core/test_locale.c $(LIB_A) $(OPT_LIBS) -lm
+test-locale: $(BUILD)/tests/test_locale
+	@if [ -d $(BUILD)/locale/de_DE.UTF-8 ] || { mkdir -p $(BUILD)/locale && \
+	     localedef -i de_DE -f UTF-8 $(BUILD)/locale/de_DE.UTF-8 >/dev/null 2>&1; }; then \
+	  LOCPATH=$(BUILD)/locale $(BUILD)/tests/test_locale de_DE.UTF-8; \
+	else echo "test-locale: SKIPPED (localedef cannot make de_DE.UTF-8: apt-get install locales)"; fi
+
 test-core: $(BUILD)/tests/test_maxflow $(BUILD)/tests/test_dimacs $(BUILD)/tests/fuzz_dimacs_replay \
            $(BUILD)/tests/test_graph_api $(BUILD)/tests/test_unchanged $(BUILD)/tests/test_mem_hint \
-           $(BUILD)/tests/test_preflow $(LIB_SO)
+           $(BUILD)/tests/test_preflow $(LIB_SO) test-locale
 	$(BUILD)/tests/test_maxflow $(TEST_CORE_N) 1
 	$(BUILD)/tests/test_preflow 3000 1
 	$(BUILD)/tests/test_mem_hint

@@ -5,7 +5,7 @@
 set -u
 APT_PKGS="build-essential pkg-config libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
  libopencv-videoio-dev libeigen3-dev libsuitesparse-dev liblcm-dev liblcm-bin libglib2.0-dev
- clang libclang-rt-14-dev valgrind zlib1g-dev iproute2 util-linux libboost-graph-dev"
+ clang libclang-rt-14-dev valgrind zlib1g-dev iproute2 util-linux libboost-graph-dev locales"
 PIP_PKGS="numpy pillow matplotlib lcm pytest networkx PyMaxflow gco-wrapper"
 # Peers for the benchmark scripts only (not needed by make test): installed with --bench.
 PIP_BENCH="ortools opencv-python-headless pseudoflow"

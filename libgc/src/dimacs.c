@@ -103,7 +103,7 @@ static int parse_cap(const char *s, size_t n, double *out)
     memcpy(buf, s, n);
     buf[n] = '\0';
     errno = 0;
-    v = strtod(buf, &end);
+    v = gcut__strtod(buf, &end);
     if (end != buf + n) return -1;
     /* ERANGE with a finite result is an underflow (a subnormal or 0): kept */
     if (!(v >= 0) || v == GCUT_INF || v > DBL_MAX) return -2;

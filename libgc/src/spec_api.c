@@ -823,7 +823,7 @@ GCUT_API gcut_status gcut_spec_set_param_str(gcut_spec *s, const char *name, con
     }
     ok = is_decimal_text(value);
     if (ok) {
-        v = strtod(value, &end);
+        v = gcut__strtod(value, &end);
         ok = *end == '\0' && v >= -DBL_MAX && v <= DBL_MAX; /* 1e999 overflows to inf */
     }
     if (!ok) {

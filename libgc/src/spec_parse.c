@@ -180,7 +180,7 @@ static int next(parser *P)
                                 is_digit((unsigned char)P->src[P->pos])))
             return perr(P, t->line, t->col, GCUT_EPARSE, "malformed number%s", "");
         memcpy(t->text, P->src + st, t->len); t->text[t->len] = '\0';
-        t->num = strtod(t->text, &end);
+        t->num = gcut__strtod(t->text, &end);
         if (end == t->text)
             return perr(P, t->line, t->col, GCUT_EPARSE, "malformed number%s", "");
         if (!(t->num <= 1e300))

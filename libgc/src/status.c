@@ -4,6 +4,7 @@
  */
 #include <stdlib.h>
 #include <stdio.h>
+#include <locale.h>
 #include <string.h>
 #include <time.h>
 #include "gcut_internal.h"
@@ -121,6 +122,25 @@ void gcut__free_raw(const gcut_allocator *a, void *p, size_t n)
     r.free(r.ud, p, n);
 }
 
+double gcut__strtod(const char *s, char **end)
+{
+    const struct lconv *lc = localeconv();
+    const char *dp = lc != NULL ? lc->decimal_point : NULL;
+    char buf[512], *e;
+    size_t k;
+    double v;
+    /* the "C" point, or a multi-byte one (no one-to-one rewrite): strtod as it is */
+    if (dp == NULL || dp[0] == '\0' || dp[1] != '\0' || dp[0] == '.') return strtod(s, end);
+    /* the number's characters, with '.' as the locale writes it; a character of the
+     * locale's own point (',') ends the copy, as it ends the number in "C" */
+    for (k = 0; k < sizeof buf - 1 && s[k] != '\0' && strchr("0123456789+-.eE", s[k]) != NULL; k++)
+        buf[k] = s[k] == '.' ? dp[0] : s[k];
+    buf[k] = '\0';
+    v = strtod(buf, &e);
+    if (end != NULL) *end = (char *)s + (e - buf);
+    return v;
+}
+
 int gcut__mul_size(size_t n, size_t size, size_t *out)
 {
     if (size != 0 && n > ((size_t)-1) / size) return -1;
@@ -165,10 +185,18 @@ size_t gcut__vformat(char *buf, size_t size, const char *fmt, va_list ap)
             else sprintf(tmp, "%u", va_arg(ap, unsigned));
             put(buf, size, &len, tmp, strlen(tmp));
             break;
-        case 'g':
+        case 'g': {
+            /* '.' whatever the locale (messages and listings read the same everywhere) */
+            const struct lconv *lc = localeconv();
+            char *q;
             sprintf(tmp, "%.*g", prec < 0 ? 10 : prec, va_arg(ap, double));
+            if (lc != NULL && lc->decimal_point != NULL && lc->decimal_point[0] != '\0' &&
+                lc->decimal_point[0] != '.' && lc->decimal_point[1] == '\0' &&
+                (q = strchr(tmp, lc->decimal_point[0])) != NULL)
+                *q = '.';
             put(buf, size, &len, tmp, strlen(tmp));
             break;
+        }
         case 'c':
             tmp[0] = (char)va_arg(ap, int);
             put(buf, size, &len, tmp, 1);
