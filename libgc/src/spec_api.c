@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <errno.h>
 #include <math.h>
 #include <float.h>
 #include "spec_internal.h"
@@ -414,11 +415,14 @@ GCUT_API gcut_status gcut_spec_parse_file(gcut_spec **out, const char *path,
         return GCUT_EINVAL;
     }
     *out = NULL;
+    errno = 0;
     f = fopen(path, "rb");
     if (f == NULL) {
         if (diag) {
+            int e = errno;
             gcut__format(diag->source, sizeof diag->source, "%s", path);
-            gcut__format(diag->msg, sizeof diag->msg, "cannot open the spec file");
+            gcut__format(diag->msg, sizeof diag->msg, "cannot open the spec file '%s'%s%s", path,
+                         e != 0 ? ": " : "", e != 0 ? strerror(e) : "");
         }
         return GCUT_EIO;
     }

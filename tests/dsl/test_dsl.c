@@ -632,6 +632,10 @@ static void test_error_messages(void)
           "parse(NULL, 5): '%s'", d.msg);
     CHECK(gcut_spec_parse_file(&none, NULL, NULL, &d) == GCUT_EINVAL && strstr(d.msg, "no path") != NULL,
           "parse_file(NULL): '%s'", d.msg);
+    /* a file that cannot be opened: its path and the system's reason */
+    CHECK(gcut_spec_parse_file(&none, "no-such-dir/x.gce", NULL, &d) == GCUT_EIO &&
+              strstr(d.msg, "cannot open the spec file 'no-such-dir/x.gce': No such file") != NULL,
+          "parse_file(missing): '%s'", d.msg);
     free(I.v);
 }
 
