@@ -18,7 +18,6 @@
 #include <string.h>
 #include <errno.h>
 #include <math.h>
-#include <float.h>
 #include "graph_internal.h"
 
 typedef struct parser {
@@ -74,39 +73,24 @@ static int parse_long(const char *s, size_t n, long lo, long hi, long *out)
     return 0;
 }
 
-#define DIMACS_MAX_NUMBER 511 /* characters in a capacity (longer: -3) */
-
 /* Finite number >= 0; 0 on success, -1 malformed, -2 negative/not finite, -3
- * longer than DIMACS_MAX_NUMBER characters.  A value below the smallest double
- * (1e-310 is subnormal, 1e-400 is 0) is taken as strtod rounds it; -0 is 0. */
+ * longer than GCUT_DECIMAL_MAX characters.  A value below the smallest double
+ * (1e-310 is subnormal, 1e-400 is 0) is taken as rounded; -0 is 0. */
 static int parse_cap(const char *s, size_t n, double *out)
 {
-    char buf[DIMACS_MAX_NUMBER + 1];
-    char *end;
     double v = 0;
     size_t k;
-    int simple = n > 0 && n < 16;
+    int simple = n > 0 && n < 16, r;
     for (k = 0; k < n && simple; k++)
         if (s[k] < '0' || s[k] > '9') simple = 0;
-    if (simple) {
+    if (simple) { /* the common case: a short integer, exact */
         for (k = 0; k < n; k++) v = v * 10 + (s[k] - '0');
         *out = v;
         return 0;
     }
-    if (n == 0) return -1;
-    if (n >= sizeof buf) return -3;
-    for (k = 0; k < n; k++) {
-        char c = s[k];
-        if (!((c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-'))
-            return -1;
-    }
-    memcpy(buf, s, n);
-    buf[n] = '\0';
-    errno = 0;
-    v = gcut__strtod(buf, &end);
-    if (end != buf + n) return -1;
-    /* ERANGE with a finite result is an underflow (a subnormal or 0): kept */
-    if (!(v >= 0) || v == GCUT_INF || v > DBL_MAX) return -2;
+    r = gcut__parse_decimal(s, n, &v);
+    if (r != 0) return r;
+    if (!(v >= 0)) return -2;
     *out = v + 0.0; /* -0 -> +0 */
     return 0;
 }

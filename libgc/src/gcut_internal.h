@@ -49,12 +49,15 @@ void gcut__free_raw(const gcut_allocator *a, void *p, size_t n);
  * a no-op off Linux, for small blocks, or with GCUT_HUGEPAGES=0). */
 void gcut__mem_hint(void *p, size_t n);
 
-/* strtod for the decimal text of specs, parameters and DIMACS files
- * ([+-]digits[.digits][e[+-]digits]) with '.' as the decimal point whatever the
- * process locale: a host that set LC_NUMERIC to a comma locale (setlocale(LC_ALL,
- * "") in a GUI, Python's locale.setlocale) made strtod read "0.5" as 0.  Reads at
- * most 511 characters; *end as strtod's. */
-double gcut__strtod(const char *s, char **end);
+/* The decimal numbers of spec text, parameters and DIMACS files: s[0..n) must be
+ * exactly [+-]digits[.digits][(e|E)[+-]digits] (no hex, inf, nan, blanks), read
+ * with '.' as the decimal point whatever the process locale (a host that set a
+ * decimal-comma LC_NUMERIC -- a GUI's setlocale(LC_ALL, ""), Python's
+ * locale.setlocale -- made strtod read "0.5" as 0).  0 on success (*out set), -1
+ * not such a number, -2 beyond the doubles (1e999), -3 more than GCUT_DECIMAL_MAX
+ * characters. */
+#define GCUT_DECIMAL_MAX 511
+int gcut__parse_decimal(const char *s, size_t n, double *out);
 
 /* n * size without overflow: 0 on success, -1 when it would overflow size_t. */
 int gcut__mul_size(size_t n, size_t size, size_t *out);

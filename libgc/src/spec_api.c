@@ -7,7 +7,6 @@
 #include <string.h>
 #include <errno.h>
 #include <math.h>
-#include <float.h>
 #include "spec_internal.h"
 
 static sp_param *find_param(const gcut_spec *s, const char *name);
@@ -773,32 +772,10 @@ GCUT_API gcut_status gcut_spec_set_param(gcut_spec *s, const char *name, double 
     return GCUT_OK;
 }
 
-/* A decimal number as the spec language writes it: [+-]digits[.digits][(e|E)[+-]digits]
- * (or .digits), nothing before or after.  strtod alone would also take hex
- * ("0x10" = 16), "inf", "nan" and leading blanks. */
-static int is_decimal_text(const char *v)
-{
-    const char *c = v;
-    int digits = 0;
-    if (*c == '+' || *c == '-') c++;
-    while (*c >= '0' && *c <= '9') { c++; digits++; }
-    if (*c == '.') { c++; while (*c >= '0' && *c <= '9') { c++; digits++; } }
-    if (digits == 0) return 0;
-    if (*c == 'e' || *c == 'E') {
-        c++;
-        if (*c == '+' || *c == '-') c++;
-        if (!(*c >= '0' && *c <= '9')) return 0;
-        while (*c >= '0' && *c <= '9') c++;
-    }
-    return *c == '\0';
-}
-
 GCUT_API gcut_status gcut_spec_set_param_str(gcut_spec *s, const char *name, const char *value)
 {
     sp_param *pa;
     double v = 0;
-    char *end;
-    int ok;
     if (s == NULL) return GCUT_EINVAL;
     if (s->running) return refuse_running(s, "gcut_spec_set_param_str");
     if (name == NULL || value == NULL) return gcut__spec_err(s, GCUT_EINVAL, 0, 0, "set_param: no name or value");
@@ -825,12 +802,7 @@ GCUT_API gcut_status gcut_spec_set_param_str(gcut_spec *s, const char *name, con
         if (strcmp(value, "false") == 0 || strcmp(value, "off") == 0 || strcmp(value, "no") == 0)
             return gcut_spec_set_param(s, name, 0);
     }
-    ok = is_decimal_text(value);
-    if (ok) {
-        v = gcut__strtod(value, &end);
-        ok = *end == '\0' && v >= -DBL_MAX && v <= DBL_MAX; /* 1e999 overflows to inf */
-    }
-    if (!ok) {
+    if (gcut__parse_decimal(value, strlen(value), &v) != 0) {
         char b[400];
         gcut__format(b, sizeof b, "parameter '%s': '%s' is not %s", name, value,
                      pa->type == GCUT_SPEC_P_BOOL ? "a boolean (0/1, true/false, on/off, yes/no)"

@@ -158,7 +158,7 @@ static int next(parser *P)
     }
     if (is_digit(c) || (c == '.' && P->pos + 1 < P->len && is_digit((unsigned char)P->src[P->pos + 1]))) {
         size_t st = P->pos;
-        char *end;
+        int r;
         while (P->pos < P->len && is_digit((unsigned char)P->src[P->pos])) advance(P);
         if (P->pos < P->len && P->src[P->pos] == '.' &&
             !(P->pos + 1 < P->len && P->src[P->pos + 1] == '.')) {
@@ -180,10 +180,10 @@ static int next(parser *P)
                                 is_digit((unsigned char)P->src[P->pos])))
             return perr(P, t->line, t->col, GCUT_EPARSE, "malformed number%s", "");
         memcpy(t->text, P->src + st, t->len); t->text[t->len] = '\0';
-        t->num = gcut__strtod(t->text, &end);
-        if (end == t->text)
+        r = gcut__parse_decimal(t->text, t->len, &t->num);
+        if (r == -1)
             return perr(P, t->line, t->col, GCUT_EPARSE, "malformed number%s", "");
-        if (!(t->num <= 1e300))
+        if (r != 0 || !(t->num <= 1e300))
             return perr(P, t->line, t->col, GCUT_ERANGE, "number out of range '%s'", t->text);
         t->kind = T_NUM;
         return 0;

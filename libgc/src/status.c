@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <stdio.h>
 #include <locale.h>
+#include <float.h>
 #include <string.h>
 #include <time.h>
 #include "gcut_internal.h"
@@ -122,23 +123,40 @@ void gcut__free_raw(const gcut_allocator *a, void *p, size_t n)
     r.free(r.ud, p, n);
 }
 
-double gcut__strtod(const char *s, char **end)
+int gcut__parse_decimal(const char *s, size_t n, double *out)
 {
     const struct lconv *lc = localeconv();
     const char *dp = lc != NULL ? lc->decimal_point : NULL;
-    char buf[512], *e;
-    size_t k;
+    char buf[GCUT_DECIMAL_MAX + 1], *e;
+    size_t k = 0, digits = 0;
     double v;
-    /* the "C" point, or a multi-byte one (no one-to-one rewrite): strtod as it is */
-    if (dp == NULL || dp[0] == '\0' || dp[1] != '\0' || dp[0] == '.') return strtod(s, end);
-    /* the number's characters, with '.' as the locale writes it; a character of the
-     * locale's own point (',') ends the copy, as it ends the number in "C" */
-    for (k = 0; k < sizeof buf - 1 && s[k] != '\0' && strchr("0123456789+-.eE", s[k]) != NULL; k++)
-        buf[k] = s[k] == '.' ? dp[0] : s[k];
-    buf[k] = '\0';
+    /* the grammar: [+-]digits[.digits][(e|E)[+-]digits], at least one digit before
+       the exponent (strtod alone would also take hex, inf, nan and blanks) */
+    if (k < n && (s[k] == '+' || s[k] == '-')) k++;
+    while (k < n && s[k] >= '0' && s[k] <= '9') { k++; digits++; }
+    if (k < n && s[k] == '.') {
+        k++;
+        while (k < n && s[k] >= '0' && s[k] <= '9') { k++; digits++; }
+    }
+    if (digits == 0) return -1;
+    if (k < n && (s[k] == 'e' || s[k] == 'E')) {
+        k++;
+        if (k < n && (s[k] == '+' || s[k] == '-')) k++;
+        if (!(k < n && s[k] >= '0' && s[k] <= '9')) return -1;
+        while (k < n && s[k] >= '0' && s[k] <= '9') k++;
+    }
+    if (k != n) return -1;
+    if (n > GCUT_DECIMAL_MAX) return -3;
+    /* converted with '.' whatever the locale: the text's '.' is written as the
+       locale's point before strtod (a multi-byte point cannot be: then as it is) */
+    for (k = 0; k < n; k++)
+        buf[k] = (s[k] == '.' && dp != NULL && dp[0] != '\0' && dp[1] == '\0') ? dp[0] : s[k];
+    buf[n] = '\0';
     v = strtod(buf, &e);
-    if (end != NULL) *end = (char *)s + (e - buf);
-    return v;
+    if (e != buf + n) return -1;
+    if (!(v >= -DBL_MAX && v <= DBL_MAX)) return -2; /* 1e999 rounds to inf */
+    *out = v; /* an underflow (1e-310 subnormal, 1e-400 zero) is kept as rounded */
+    return 0;
 }
 
 int gcut__mul_size(size_t n, size_t size, size_t *out)
