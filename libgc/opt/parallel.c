@@ -454,9 +454,22 @@ static int ip_start(pthread_mutex_t *lock, pthread_barrier_t *bar, int *have_loc
    to the merge: a fresh BK from the residual state the other blocks left, by the cut
    identity), 0 when g is solved and the caller marks the crossing arcs' ends for the
    merge. */
+/* After a failed two-thread solve (an infinite path): no search tree, active queue
+   or change mark survives, so the next solve starts fresh from the residuals. */
+static void forget_trees(gcut_graph *g)
+{
+    gcut_index i;
+    g->q1_first = g->q1_last = g->q2_first = g->q2_last = GCUT__NONE;
+    g->n_changed = 0;
+    g->solved = 0;
+    for (i = 0; i < g->n_nodes; i++) {
+        g->nodes[i].next = GCUT__NONE;
+        g->nodes[i].changed = 0;
+    }
+}
+
 static int ip_gather(gcut_graph *g, ip_block *blk, int nblocks, double *flow, gcut_status *st)
 {
-    gcut_index i, n = g->n_nodes;
     int b, time = 0;
     for (b = 0; b < nblocks; b++) g->flow += blk[b].flow;
     g->q1_first = g->q1_last = g->q2_first = g->q2_last = GCUT__NONE;
@@ -464,11 +477,7 @@ static int ip_gather(gcut_graph *g, ip_block *blk, int nblocks, double *flow, gc
     for (b = 0; b < nblocks; b++)
         if (blk[b].st != GCUT_OK) {
             memcpy(g->errmsg, blk[b].v.errmsg, GCUT_ERRMSG_SIZE);
-            g->solved = 0;
-            for (i = 0; i < n; i++) {
-                g->nodes[i].next = GCUT__NONE;
-                g->nodes[i].changed = 0;
-            }
+            forget_trees(g);
             *st = blk[b].st;
             return 1;
         }
@@ -931,14 +940,7 @@ gcut_status gcut__parallel(gcut_graph *g, int threads, double *flow, int *used, 
            its flow (the cut identity holds); the trees are not valid */
         if (jb[0].st == GCUT_OK) g->flow += jb[0].flow;
         if (jb[1].st == GCUT_OK) g->flow += jb[1].flow;
-        g->solved = 0;
-        /* no queue or mark survives (as ip_gather leaves it): the next solve is fresh */
-        g->q1_first = g->q1_last = g->q2_first = g->q2_last = GCUT__NONE;
-        g->n_changed = 0;
-        for (a = 0; a < g->n_nodes; a++) {
-            g->nodes[a].next = GCUT__NONE;
-            g->nodes[a].changed = 0;
-        }
+        forget_trees(g);
         return st;
     }
     g->flow += jb[0].flow + jb[1].flow;
