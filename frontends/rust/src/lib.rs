@@ -117,6 +117,15 @@ fn text(p: *const c_char) -> String {
     }
 }
 
+/// `Ok` for GCUT_OK, else the status with the handle's message (read only then).
+pub(crate) fn result(st: GcutStatus, errmsg: impl FnOnce() -> *const c_char) -> Result<(), Error> {
+    if st == GCUT_OK {
+        Ok(())
+    } else {
+        Err(Error { status: st, message: text(errmsg()) })
+    }
+}
+
 /// Static text of a status code.
 pub fn strerror(code: GcutStatus) -> String {
     text(unsafe { gcut_strerror(code) })
@@ -158,11 +167,7 @@ impl Graph {
     }
 
     fn check(&self, st: GcutStatus) -> Result<(), Error> {
-        if st == GCUT_OK {
-            Ok(())
-        } else {
-            Err(Error { status: st, message: text(unsafe { gcut_graph_errmsg(self.h) }) })
-        }
+        result(st, || unsafe { gcut_graph_errmsg(self.h) })
     }
 
     /// Adds n nodes and returns the first id.
@@ -244,11 +249,7 @@ impl Energy {
     }
 
     fn check(&self, st: GcutStatus) -> Result<(), Error> {
-        if st == GCUT_OK {
-            Ok(())
-        } else {
-            Err(Error { status: st, message: text(unsafe { gcut_energy_errmsg(self.h) }) })
-        }
+        result(st, || unsafe { gcut_energy_errmsg(self.h) })
     }
 
     pub fn add_vars(&mut self, n: GcutIndex) -> Result<GcutIndex, Error> {

@@ -19,7 +19,7 @@ use std::ptr;
 
 use crate::progress::{self, GcutProgressFn};
 use crate::spec::to_index;
-use crate::{check_index_width, strerror, text, Error, GcutIndex, GcutStatus, GCUT_EINVAL, GCUT_OK};
+use crate::{check_index_width, strerror, Error, GcutIndex, GcutStatus, GCUT_EINVAL, GCUT_OK};
 
 #[repr(C)]
 pub struct gcut_mrf {
@@ -104,11 +104,7 @@ impl Mrf {
     }
 
     fn check(&self, st: GcutStatus) -> Result<(), Error> {
-        if st == GCUT_OK {
-            Ok(())
-        } else {
-            Err(Error { status: st, message: text(unsafe { gcut_mrf_errmsg(self.h) }) })
-        }
+        crate::result(st, || unsafe { gcut_mrf_errmsg(self.h) })
     }
 
     pub fn set_option(&mut self, option: c_int, value: f64) -> Result<(), Error> {

@@ -197,11 +197,7 @@ impl Spec {
     }
 
     fn check(&self, st: GcutStatus) -> Result<(), Error> {
-        if st == GCUT_OK {
-            Ok(())
-        } else {
-            Err(Error { status: st, message: text(unsafe { gcut_spec_errmsg(self.h) }) })
-        }
+        crate::result(st, || unsafe { gcut_spec_errmsg(self.h) })
     }
 
     /// What `gcut describe` prints: inputs, parameters with ranges, outputs.

@@ -159,6 +159,16 @@ fn random_dot(w: usize, h: usize) -> (Array, Array, Vec<i32>) {
     (Array::image(w, h, 3, left).unwrap(), Array::image(w, h, 3, right).unwrap(), truth)
 }
 
+/// A two-view spec with 8 disparities and a random-dot pair of w x h bound.
+fn bound_pair(spec: &str, w: usize, h: usize) -> Spec {
+    let (left, right, _) = random_dot(w, h);
+    let mut s = Spec::from_file(&spec_path(spec)).unwrap();
+    s.set_param("disparities", 8.0).unwrap();
+    s.bind("left", &left).unwrap();
+    s.bind("right", &right).unwrap();
+    s
+}
+
 #[test]
 fn stereo_spec_on_random_dots() {
     let (w, h) = (64usize, 48usize);
@@ -245,12 +255,7 @@ fn handles_move_to_threads() {
     let mut en = gcut_sys::Energy::new().unwrap();
     let x = en.add_vars(1).unwrap();
     en.add_term1(x, 2.0, 1.0).unwrap();
-    let (w, h) = (32usize, 24usize);
-    let (left, right, _) = random_dot(w, h);
-    let mut s = Spec::from_file(&spec_path("stereo-potts.gce")).unwrap();
-    s.set_param("disparities", 8.0).unwrap();
-    s.bind("left", &left).unwrap();
-    s.bind("right", &right).unwrap();
+    let mut s = bound_pair("stereo-potts.gce", 32, 24);
     let mut m = grid_mrf(2, 1, 2, &[0.0, 1.0, 1.0, 0.0]);
     m.set_smooth(V_POTTS, 5.0, 0.0).unwrap();
     let t = std::thread::spawn(move || {
@@ -285,11 +290,7 @@ fn arrays_are_checked_when_bound() {
 fn one_maxflow_models_report_and_cancel() {
     // roy: one max-flow, the callback once after it; false is a cancel with the result kept
     let (w, h) = (32usize, 24usize);
-    let (left, right, _) = random_dot(w, h);
-    let mut s = Spec::from_file(&spec_path("roy.gce")).unwrap();
-    s.set_param("disparities", 8.0).unwrap();
-    s.bind("left", &left).unwrap();
-    s.bind("right", &right).unwrap();
+    let mut s = bound_pair("roy.gce", w, h);
     let mut calls = 0;
     let e = s.run_with_progress(|_c, l, _e| { calls += 1; assert_eq!(l, -1); true }).unwrap();
     assert_eq!(calls, 1);
@@ -298,10 +299,7 @@ fn one_maxflow_models_report_and_cancel() {
     assert_eq!(s.output("label").unwrap().data.len(), w * h);
     assert!(e.is_finite());
     // warm start cleared
-    let mut k = Spec::from_file(&spec_path("stereo-potts.gce")).unwrap();
-    k.set_param("disparities", 8.0).unwrap();
-    k.bind("left", &left).unwrap();
-    k.bind("right", &right).unwrap();
+    let mut k = bound_pair("stereo-potts.gce", w, h);
     k.set_labels(&vec![0; w * h]).unwrap();
     k.clear_labels().unwrap();
     k.run().unwrap();
