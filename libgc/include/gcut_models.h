@@ -34,7 +34,8 @@
  * default (the better of 10/30 for each on Tsukuba, see the eval script).
  * Defaults (sec. 4.5.2): K = mean over the pixels of both views of one fixed
  * interacting pair (the first; GCUT_SCENE_K_PAIR) of the k-th smallest
- * cost of their interactions, k = max(3, ndisp/4);
+ * cost of their interactions, k = max(3, ndisp/4) but at most ndisp (pixels
+ * with fewer than k interactions are left out; K = 1 if no pixel has any);
  * lambda = K/5; smoothness 3*lambda where the intensity change is below the
  * threshold (8 for alg. II on both images, 5 for alg. I), else lambda; labels
  * in a seeded random order kept for all cycles, 3 cycles.

@@ -327,6 +327,7 @@ void gcut__scene_params(gcut_scene *s, double default_thresh)
     long p, cnt = 0;
     double sum = 0.0, buf[4096];
     if (k < 3) k = 3;
+    if (k > s->D) k = s->D; /* 1 or 2 labels: the largest of the costs (k = 3 has none) */
     if (s->opt_K >= 0) {
         s->K = s->opt_K;
     } else {
@@ -363,7 +364,7 @@ void gcut__scene_params(gcut_scene *s, double default_thresh)
                 sum += kth(buf, n, k);
                 cnt++;
             }
-        s->K = cnt ? sum / (double)cnt : 1.0;
+        s->K = cnt ? sum / (double)cnt : 1.0; /* 1.0: no pixel has a valid interaction */
         if (s->opt_kfactor >= 0) s->K *= s->opt_kfactor;
     }
     s->lambda = s->opt_lambda >= 0 ? s->opt_lambda : s->K * (s->opt_lfactor >= 0 ? s->opt_lfactor : 0.2);

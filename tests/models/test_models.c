@@ -2,6 +2,7 @@
  * test_models.c -- scene models of thesis ch. 4 (gcut_models.h) on tiny scenes.
  *
  *  - BT costs of the library == a direct implementation of sec. 4.5.1;
+ *  - the default K and lambda == the sec. 4.5.2 heuristics computed from them;
  *  - every alpha-expansion energy of algorithm II (kz2) and algorithm I
  *    (multicam) on random tiny scenes and random valid configurations is
  *    regular and, for EVERY assignment of its binary variables, equal to an
@@ -238,6 +239,62 @@ static void test_costs(void)
         free_images(&d);
     }
     bt_per_band = 0;
+}
+
+/* ---- 1b. the parameter heuristics of sec. 4.5.2 ------------------------------------ */
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* K = mean over the pixels of both views of the first pair of the k-th smallest cost
+ * of their interactions (k = labels / 4, at least 3, at most the labels; pixels with
+ * fewer than k interactions skipped), lambda = K / 5; costs from bt_ref */
+static void test_heuristics(void)
+{
+    static const double offs[] = {-1, 1, -2, -0.5, 1.5};
+    int it;
+    for (it = 0; it < 40; it++) {
+        scene_def d = {0};
+        gcut_scene *s;
+        int v, l, k;
+        long p, N, cnt = 0;
+        double sum = 0, K;
+        d.nv = 2; d.W = irand(3, 12); d.H = irand(1, 4); d.C = irand(0, 1) ? 3 : 1;
+        d.D = irand(1, 17);
+        d.off[0] = 0; d.off[1] = offs[it % 5];
+        random_images(&d, 256);
+        s = make_scene(&d);
+        CHECK(s != NULL, "create");
+        if (!s) { free_images(&d); continue; }
+        CHECK(gcut__scene_prepare(s, GCUT_PAIRS_ADJACENT, 30, 8) == GCUT_OK, "prepare");
+        N = (long)d.W * d.H;
+        k = d.D / 4 < 3 ? 3 : d.D / 4;
+        if (k > d.D) k = d.D;
+        for (v = 0; v < 2; v++)
+            for (p = 0; p < N; p++) {
+                double c[32];
+                int n = 0;
+                for (l = 0; l < d.D; l++) {
+                    int x = (int)(p % d.W) + (v == 0 ? delta(&d, 0, 1, l) : -delta(&d, 0, 1, l));
+                    long q = p - p % d.W + x;
+                    if (x < 0 || x >= d.W) continue;
+                    c[n++] = v == 0 ? bt_ref(&d, 0, p, 1, q, 2, 30) : bt_ref(&d, 0, q, 1, p, 2, 30);
+                }
+                if (n < k) continue;
+                qsort(c, (size_t)n, sizeof c[0], cmp_double);
+                sum += c[k - 1];
+                cnt++;
+            }
+        K = cnt ? sum / (double)cnt : 1.0;
+        CHECK(fabs(s->K - K) <= 1e-3 * (1 + K), "D=%d offset %g: K %g, expected %g (%ld pixels)",
+              d.D, d.off[1], s->K, K, cnt);
+        CHECK(fabs(s->lambda - 0.2 * s->K) <= 1e-9 * (1 + s->K), "lambda %g, K %g", s->lambda, s->K);
+        if (d.D <= 2) CHECK(cnt > 0, "D=%d: no pixel used", d.D);
+        gcut_scene_free(s);
+        free_images(&d);
+    }
 }
 
 /* ---- 2. kz2 expansion energies ------------------------------------------------------ */
@@ -959,6 +1016,7 @@ int main(int argc, char **argv)
     test_scene_oom();
     test_scene_progress();
     test_costs();
+    test_heuristics();
     test_kz2_moves(n);
     test_mc_moves(n);
     test_runs(n / 3 + 1);
