@@ -29,9 +29,11 @@
  * Tolerance (doubles): a pair counts as regular when the excess is at most
  * tol * S, where S is the sum of the absolute values of all contributions to
  * that pair's coefficients (so rounding in long sums is forgiven, nothing
- * else).  Default tol = 1e-9 (GCUT_ENERGY_OPT_TOLERANCE; 0 = exact, which is
- * the right choice for integer-valued energies, whose sums are exact anyway).
- * An excess within the tolerance is clamped to 0 in the graph.
+ * else).  Default tol = 1e-9 (GCUT_ENERGY_OPT_TOLERANCE; 0 = exact).  When every
+ * 2- and 3-variable table entry given since the last reset is an integer and
+ * their magnitudes sum to less than 2^53, every sum is exact and no excess is
+ * forgiven whatever the tolerance (an excess of 1 is an excess).  An excess
+ * within the tolerance is clamped to 0 in the graph.
  *
  * Values: every table entry must be finite with |v| <= GCUT_ENERGY_VALUE_MAX
  * (1e100, so no sum of terms can overflow); NaN/inf give GCUT_EINVAL, larger
@@ -99,7 +101,8 @@ GCUT_API gcut_status gcut_energy_add_hard2(gcut_energy *e, gcut_index x, gcut_in
 
 /* Check regularity of the sum without minimizing. GCUT_OK or GCUT_ENOTREGULAR
  * (or GCUT_ENOMEM).  *excess (may be NULL) receives the worst excess (<= 0 when
- * regular; 0 for an energy without pairs). */
+ * regular, an excess forgiven by the tolerance counting as 0; 0 for an energy
+ * without pairs), and *x, *y its pair: the pair the message names. */
 GCUT_API gcut_status gcut_energy_check(gcut_energy *e);
 GCUT_API gcut_status gcut_energy_check_excess(gcut_energy *e, double *excess,
                                               gcut_index *x, gcut_index *y);

@@ -109,7 +109,12 @@ typedef int (*gcut_progress_fn)(void *ud, int cycle, int label, double energy);
  *   exact:     V(a,b) + V(a+1,b+1) <= V(a+1,b) + V(a,b+1) for all a, b (for
  *              V(a,b) = g(a-b): g convex).  No fallback exists for exact.
  * Neighbour weights w_pq must be >= 0 and finite; costs finite (use a large finite
- * value for "forbidden"); self-pairs (p,p) are rejected. */
+ * value for "forbidden"); self-pairs (p,p) are rejected.  Costs, table entries,
+ * the scale p0 and weights are at most GCUT_MRF_VALUE_MAX in magnitude (larger:
+ * GCUT_EOVERFLOW), so no move term w * V or energy sum can overflow.  The checks
+ * above are exact for integer-valued tables (below 2^52); other tables may
+ * break them by rounding (1e-12 relative). */
+#define GCUT_MRF_VALUE_MAX 1e100
 
 GCUT_API gcut_status gcut_mrf_create(gcut_mrf **out, gcut_index n_sites, int n_labels,
                                      const gcut_allocator *a);

@@ -57,6 +57,12 @@ struct gcut_energy {
     gcut__mem mem;
     char msg[GCUT_ERRMSG_SIZE];
     double tol;
+    /* exactness of the pair coefficients: every 2- and 3-variable table entry so
+     * far is an integer (pint) and the sum of their magnitudes (psum) is below
+     * 2^53, so every partial sum of every coefficient is exact and the tolerance
+     * (which forgives rounding) must not forgive anything */
+    int pint;
+    double psum;
 
     gcut_index nvars, capvars;
     var_t *v;
@@ -329,6 +335,8 @@ gcut_status gcut_energy_create(gcut_energy **out, gcut_index var_hint, gcut_inde
     memset(e, 0, sizeof(*e));
     gcut__mem_init(&e->mem, a);
     e->tol = 1e-9;
+    e->pint = 1;
+    e->psum = 0.0;
     e->msg[0] = '\0';
     /* hints: best effort only (a failure here is not an error) */
     if (var_hint > 0 && var_hint <= 100000000 && gcut_energy_add_vars(e, var_hint, NULL) == GCUT_OK)
@@ -441,6 +449,8 @@ void gcut_energy_reset(gcut_energy *e)
     if (e == NULL) return;
     e->nvars = 0;
     e->c0 = 0.0;
+    e->pint = 1;
+    e->psum = 0.0;
     e->npairs = 0;
     e->ntrip = 0;
     for (s = 0; s < e->phcap; s++) e->phash[s] = -1;
@@ -507,16 +517,36 @@ gcut_status gcut_energy_add_term1(gcut_energy *e, gcut_index x, double e0, doubl
     return GCUT_OK;
 }
 
+/* Record a 2- or 3-variable table (n entries, magnitudes summing to sabs) for
+ * the exactness test of the regularity check. */
+static void note_exact(gcut_energy *e, const double *t, int n, double sabs)
+{
+    int k;
+    e->psum += sabs;
+    if (e->pint)
+        for (k = 0; k < n; k++)
+            if (t[k] != floor(t[k])) { e->pint = 0; break; }
+}
+
+/* The excess of a pair forgiven as rounding: none when the sums are exact. */
+static double excess_tolerance(const gcut_energy *e, const pair_t *p)
+{
+    if (e->pint && e->psum < 9007199254740992.0) return 0.0; /* 2^53 */
+    return e->tol * p->babs;
+}
+
 static void put2(gcut_energy *e, gcut_index x, gcut_index y, const double *t)
 {
     double q = t[0] + t[3] - t[1] - t[2];
+    double sabs = dabs(t[0]) + dabs(t[1]) + dabs(t[2]) + dabs(t[3]);
     pair_t *p;
+    note_exact(e, t, 4, sabs);
     e->c0 += t[0];
     e->v[x].a += t[2] - t[0];
     e->v[y].a += t[1] - t[0];
     p = &e->pairs[x < y ? pair_get(e, x, y) : pair_get(e, y, x)];
     p->b += q;
-    p->babs += dabs(t[0]) + dabs(t[1]) + dabs(t[2]) + dabs(t[3]);
+    p->babs += sabs;
 }
 
 static gcut_status check2(gcut_energy *e, const char *fn, gcut_index x, gcut_index y,
@@ -555,6 +585,7 @@ static void put3(gcut_energy *e, gcut_index x, gcut_index y, gcut_index z, const
     pair_t *p;
     int k;
     for (k = 0; k < 8; k++) s += dabs(t[k]);
+    note_exact(e, t, 8, s);
     e->c0 += k0;
     e->v[x].a += ax; e->v[y].a += ay; e->v[z].a += az;
     v[0] = x; v[1] = y; v[2] = z;
@@ -719,7 +750,7 @@ static double pair_excess(const gcut_energy *e, const pair_t *p, double *raw)
 {
     double ex = p->b + p->bplus;
     *raw = ex;
-    if (ex > 0 && ex <= e->tol * p->babs) return 0.0;
+    if (ex > 0 && ex <= excess_tolerance(e, p)) return 0.0;
     return ex;
 }
 
@@ -730,10 +761,12 @@ static gcut_status regularity(gcut_energy *e, double *worst_out, gcut_index *wx,
     double wex = 0.0, raw, ex;
     int first = 1;
     cubic_to_pairs(e);
+    /* the worst effective excess: a failing pair if there is one (an excess
+     * forgiven as rounding counts as 0, so it is never reported as the culprit) */
     for (t = 0; t < e->npairs; t++) {
         ex = pair_excess(e, &e->pairs[t], &raw);
         if (ex > 0) nbad++;
-        if (first || raw > wex) { wex = raw; worst = t; first = 0; }
+        if (first || ex > wex) { wex = ex; worst = t; first = 0; }
     }
     if (worst_out != NULL) *worst_out = worst >= 0 ? wex : 0.0;
     if (wx != NULL) *wx = worst >= 0 ? e->pairs[worst].i : -1;

@@ -148,12 +148,29 @@ static gcut_status ensure_D(gcut_mrf *m)
     return GCUT_OK;
 }
 
-static gcut_status bad_cost(gcut_mrf *m, size_t k)
+/* |v| <= GCUT_MRF_VALUE_MAX (false for NaN and infinities) */
+static int in_range(double v) { return v >= -GCUT_MRF_VALUE_MAX && v <= GCUT_MRF_VALUE_MAX; }
+
+static gcut_status bad_cost(gcut_mrf *m, size_t k, double v)
 {
+    if (v - v == 0.0) /* finite: too large */
+        return gcut__fail(m->err, GCUT_EOVERFLOW,
+                          "gcut_mrf_set_data_costs: cost %g of site %lu, label %d exceeds "
+                          "GCUT_MRF_VALUE_MAX (1e100) in magnitude",
+                          v, (unsigned long)(k / (size_t)m->L), (int)(k % (size_t)m->L));
     return gcut__fail(m->err, GCUT_EINVAL,
                       "gcut_mrf_set_data_costs: cost of site %lu, label %d is not finite "
                       "(use a large finite value for a forbidden label)",
                       (unsigned long)(k / (size_t)m->L), (int)(k % (size_t)m->L));
+}
+
+/* A neighbour weight: finite, >= 0 and at most GCUT_MRF_VALUE_MAX. */
+static gcut_status bad_weight(gcut_mrf *m, const char *who, double w, const char *where)
+{
+    if (w >= 0 && w - w == 0.0)
+        return gcut__fail(m->err, GCUT_EOVERFLOW, "%s: %s is %g (above GCUT_MRF_VALUE_MAX, 1e100)",
+                          who, where, w);
+    return gcut__fail(m->err, GCUT_EINVAL, "%s: %s is %g (must be finite and >= 0)", who, where, w);
 }
 
 gcut_status gcut_mrf_set_data_costs(gcut_mrf *m, const double *d, size_t n)
@@ -170,8 +187,8 @@ gcut_status gcut_mrf_set_data_costs(gcut_mrf *m, const double *d, size_t n)
                           "gcut_mrf_set_data_costs: need %lu costs (sites x labels), got %lu",
                           (unsigned long)want, (unsigned long)n);
     for (k = 0; k < n; k++)
-        if (!(d[k] - d[k] == 0.0))
-            return bad_cost(m, k);
+        if (!in_range(d[k]))
+            return bad_cost(m, k, d[k]);
     if ((st = ensure_D(m)) != GCUT_OK)
         return st;
     memcpy(m->D, d, n * sizeof(double));
@@ -194,8 +211,8 @@ gcut_status gcut_mrf_set_data_costs_f(gcut_mrf *m, const float *d, size_t n)
                           (unsigned long)want, (unsigned long)n);
     for (k = 0; k < n; k++) {
         double v = d[k];
-        if (!(v - v == 0.0))
-            return bad_cost(m, k);
+        if (!(v - v == 0.0)) /* a float is below GCUT_MRF_VALUE_MAX */
+            return bad_cost(m, k, v);
     }
     if ((st = ensure_D(m)) != GCUT_OK)
         return st;
@@ -222,6 +239,9 @@ gcut_status gcut_mrf_set_smooth(gcut_mrf *m, int kind, double p0, double p1)
     if (p0 < 0)
         return gcut__fail(m->err, GCUT_EINVAL,
                           "gcut_mrf_set_smooth: scale p0 = %g must be >= 0", p0);
+    if (p0 > GCUT_MRF_VALUE_MAX)
+        return gcut__fail(m->err, GCUT_EOVERFLOW,
+                          "gcut_mrf_set_smooth: scale p0 = %g exceeds GCUT_MRF_VALUE_MAX (1e100)", p0);
     m->vkind = kind;
     m->p0 = p0;
     m->p1 = p1;
@@ -251,10 +271,15 @@ gcut_status gcut_mrf_set_smooth_table(gcut_mrf *m, int kind, const double *v, si
         return gcut__fail(m->err, GCUT_EINVAL,
                           "gcut_mrf_set_smooth_table: need %lu values (%s), got %lu",
                           (unsigned long)want, kind == GCUT_V_TABLE ? "L*L" : "L", (unsigned long)n);
-    for (k = 0; k < n; k++)
+    for (k = 0; k < n; k++) {
         if (!(v[k] - v[k] == 0.0))
             return gcut__fail(m->err, GCUT_EINVAL,
                               "gcut_mrf_set_smooth_table: value %lu is not finite", (unsigned long)k);
+        if (!in_range(v[k]))
+            return gcut__fail(m->err, GCUT_EOVERFLOW,
+                              "gcut_mrf_set_smooth_table: value %lu = %g exceeds GCUT_MRF_VALUE_MAX "
+                              "(1e100) in magnitude", (unsigned long)k, v[k]);
+    }
     t = (double *)gcut__alloc(&m->mem, n * sizeof(double));
     if (t == NULL)
         return gcut__fail(m->err, GCUT_ENOMEM, "gcut_mrf_set_smooth_table: out of memory");
@@ -357,10 +382,11 @@ gcut_status gcut_mrf_add_neighbors(gcut_mrf *m, size_t n, const gcut_index *s1,
             return gcut__fail(m->err, GCUT_EINVAL,
                               "gcut_mrf_add_neighbors: pair %lu joins site %ld to itself",
                               (unsigned long)k, (long)s1[k]);
-        if (w != NULL && !(w[k] >= 0 && w[k] - w[k] == 0.0))
-            return gcut__fail(m->err, GCUT_EINVAL,
-                              "gcut_mrf_add_neighbors: weight %lu is %g (must be finite and >= 0)",
-                              (unsigned long)k, w[k]);
+        if (w != NULL && !(w[k] >= 0 && w[k] <= GCUT_MRF_VALUE_MAX)) {
+            char where[48];
+            gcut__format(where, sizeof where, "weight %lu", (unsigned long)k);
+            return bad_weight(m, "gcut_mrf_add_neighbors", w[k], where);
+        }
     }
     if ((st = grow_edges(m, n, "gcut_mrf_add_neighbors")) != GCUT_OK)
         return st;
@@ -441,11 +467,12 @@ gcut_status gcut_mrf_set_grid(gcut_mrf *m, const gcut_index dims[3], int connect
                               (unsigned long)want, no, (unsigned long)total,
                               (unsigned long)n_weights);
         for (p = 0; p < want; p++)
-            if (!(weights[p] >= 0 && weights[p] - weights[p] == 0.0))
-                return gcut__fail(m->err, GCUT_EINVAL,
-                                  "gcut_mrf_set_grid: weight %lu (offset %d, site %lu) is %g "
-                                  "(must be finite and >= 0)", (unsigned long)p,
-                                  (int)(p / total), (unsigned long)(p % total), weights[p]);
+            if (!(weights[p] >= 0 && weights[p] <= GCUT_MRF_VALUE_MAX)) {
+                char where[80];
+                gcut__format(where, sizeof where, "weight %lu (offset %d, site %lu)",
+                             (unsigned long)p, (int)(p / total), (unsigned long)(p % total));
+                return bad_weight(m, "gcut_mrf_set_grid", weights[p], where);
+            }
     }
     /* count the pairs inside the grid */
     cnt = 0;
@@ -617,9 +644,15 @@ gcut_status gcut_mrf_stat(const gcut_mrf *m, int stat, double *value)
 
 /* ---- condition checks ---------------------------------------------------------- */
 
+/* Rounding allowed when comparing the sums a and b of two V values each: none
+ * when both are integers below 2^52 in magnitude (their sums are then exact, so
+ * an integer table that breaks the condition by 1 breaks it), else relative. */
 static double tol_of(double a, double b)
 {
     double s = fabs(a) + fabs(b);
+    if (a == floor(a) && b == floor(b) && fabs(a) < 4503599627370496.0 &&
+        fabs(b) < 4503599627370496.0)
+        return 0.0;
     return 1e-12 * (s > 1 ? s : 1);
 }
 

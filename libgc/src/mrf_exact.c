@@ -262,8 +262,10 @@ gcut_status gcut__mrf_exact(gcut_mrf *m)
     }
     m->st_moves = 1;
     m->st_cycles = 1;
-    if (m->cb != NULL)
-        (void)m->cb(m->cb_ud, 1, -1, gcut__mrf_energy_of(m, m->f));
+    if (m->cb != NULL && m->cb(m->cb_ud, 1, -1, gcut__mrf_energy_of(m, m->f)) != 0)
+        st = gcut__fail(m->err, GCUT_ECANCELLED,
+                        "gcut_mrf_optimize: cancelled by the progress callback (exact: after "
+                        "its one max-flow; the optimal labeling is kept)");
 done:
     gcut__free(&m->mem, U, ubytes);
     gcut__free(&m->mem, eb, sizeof(ebuf));

@@ -709,6 +709,45 @@ static void test_bad(void)
         CHECK(gcut_energy_minimize(e, 0, &v) == GCUT_OK, "min with tol");
     }
     gcut_energy_free(e);
+
+    /* integer tables: sums are exact, so the tolerance forgives nothing.  Sum
+     * [1,0,0,1] (excess 2) from two large integer tables: it used to be accepted
+     * (2 <= 1e-9 * 4e9) and minimized to 1 at x = 11, while the minimum is 0 */
+    gcut_energy_create(&e, 0, 0, NULL);
+    gcut_energy_add_vars(e, 4, NULL);
+    {
+        double a[4] = {0, 0, 0, -1e9}, b[4] = {1, 0, 0, 1e9 + 1};
+        double ex = 0;
+        gcut_index x = -1, y = -1;
+        gcut_energy_add_term2(e, 0, 1, a);
+        gcut_energy_add_term2(e, 0, 1, b);
+        CHECK(gcut_energy_check_excess(e, &ex, &x, &y) == GCUT_ENOTREGULAR && ex == 2 && x == 0 &&
+                  y == 1, "integer sum not regular by 2: excess %g at x%ld,x%ld", ex, (long)x, (long)y);
+        CHECK(strstr(gcut_energy_errmsg(e), "x0,x1: E00+E11 exceeds E01+E10 by 2") != NULL,
+              "message: %s", gcut_energy_errmsg(e));
+        CHECK(gcut_energy_minimize(e, 0, &v) == GCUT_ENOTREGULAR, "integer sum minimized");
+    }
+    gcut_energy_reset(e);
+    gcut_energy_add_vars(e, 4, NULL);
+    {
+        /* a forgiven (fractional, rounding-sized) excess on (x0,x1) and a real one on
+         * (x2,x3): the verdict and the message name (x2,x3); with only the first,
+         * OK and an excess of 0 */
+        double a[4] = {0.1, 0, 0, 0.2}, b[4] = {0, 0.3, 0, 0}, c[4] = {1, 0, 0, 0.5};
+        double ex = -1;
+        gcut_index x = -1, y = -1;
+        gcut_energy_add_term2(e, 0, 1, a);
+        gcut_energy_add_term2(e, 0, 1, b);
+        CHECK(gcut_energy_check_excess(e, &ex, &x, &y) == GCUT_OK && ex == 0,
+              "forgiven excess reported as %g", ex);
+        gcut_energy_add_term2(e, 2, 3, c);
+        CHECK(gcut_energy_check_excess(e, &ex, &x, &y) == GCUT_ENOTREGULAR && ex == 1.5 && x == 2 &&
+                  y == 3, "culprit x%ld,x%ld excess %g", (long)x, (long)y, ex);
+        CHECK(strstr(gcut_energy_errmsg(e), "x2,x3: E00+E11 exceeds E01+E10 by 1.5") != NULL &&
+                  strstr(gcut_energy_errmsg(e), "more pairs") == NULL,
+              "message: %s", gcut_energy_errmsg(e));
+    }
+    gcut_energy_free(e);
 }
 
 int main(int argc, char **argv)

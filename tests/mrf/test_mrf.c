@@ -990,6 +990,81 @@ static void test_exact_edge_overflow(void)
     free(d);
 }
 
+static int cancel_first(void *ud, int cycle, int label, double e)
+{
+    (void)ud; (void)cycle; (void)label; (void)e;
+    return 1;
+}
+
+/* Findings of an adversarial review: values so large that a move term overflowed
+ * (swap accepted E = 10 from E = 0 with V = Potts 1e308; the general expansion
+ * path failed with a NaN capacity) are refused; an integer table that breaks the
+ * metric by 1 in 2e13 is refused (a relative tolerance let it through and the
+ * moves were truncated without being counted); the exact optimizer honours a
+ * cancel (ignored before, so Python lost a callback's exception). */
+static void test_review_values(void)
+{
+    gcut_mrf *m = NULL;
+    double D[4] = {0, 5.5, 0, 5.5}, e = -1, big = 1e101, V[9], gw[4] = {1, 1e101, 1, 1};
+    gcut_index a = 0, b = 1, dims[3] = {2, 1, 1};
+    int f[2] = {-1, -1}, k;
+    gcut_status st;
+    gcut_mrf_create(&m, 2, 2, NULL);
+    CHECK(gcut_mrf_set_data_costs(m, D, 4) == GCUT_OK, "costs");
+    gcut_mrf_add_neighbors(m, 1, &a, &b, NULL);
+    CHECK(gcut_mrf_set_smooth(m, GCUT_V_POTTS, 1e308, 0) == GCUT_EOVERFLOW &&
+              strstr(gcut_mrf_errmsg(m), "1e+308") != NULL,
+          "p0 = 1e308 refused: %s", gcut_mrf_errmsg(m));
+    /* (fractional costs: integer capacities of 2^53 or more are refused as inexact) */
+    CHECK(gcut_mrf_set_smooth(m, GCUT_V_POTTS, 1e100, 0) == GCUT_OK, "p0 = 1e100 accepted");
+    st = gcut_mrf_optimize(m, GCUT_OPT_SWAP, &e);
+    gcut_mrf_get_labels(m, f, 2);
+    CHECK(st == GCUT_OK && e == 0 && f[0] == 0 && f[1] == 0,
+          "swap at the value limit keeps E = 0 (st=%d E=%g labels %d %d)", st, e, f[0], f[1]);
+    D[1] = big;
+    CHECK(gcut_mrf_set_data_costs(m, D, 4) == GCUT_EOVERFLOW, "cost 1e101 refused: %s",
+          gcut_mrf_errmsg(m));
+    D[1] = 5.5;
+    CHECK(gcut_mrf_add_neighbors(m, 1, &a, &b, &big) == GCUT_EOVERFLOW, "weight 1e101 refused: %s",
+          gcut_mrf_errmsg(m));
+    CHECK(gcut_mrf_set_grid(m, dims, 4, gw, 4) == GCUT_EOVERFLOW, "grid weight 1e101 refused: %s",
+          gcut_mrf_errmsg(m));
+    for (k = 0; k < 4; k++) V[k] = k == 1 || k == 2 ? big : 0;
+    CHECK(gcut_mrf_set_smooth_table(m, GCUT_V_TABLE, V, 4) == GCUT_EOVERFLOW,
+          "table entry 1e101 refused: %s", gcut_mrf_errmsg(m));
+    gcut_mrf_free(m);
+
+    /* L = 3: V(0,1) = V(1,2) = 1e13, V(0,2) = 2e13 + 19: not a metric (integers) */
+    m = NULL;
+    gcut_mrf_create(&m, 2, 3, NULL);
+    {
+        double d6[6] = {0, 0, 0, 0, 0, 0};
+        gcut_mrf_set_data_costs(m, d6, 6);
+    }
+    gcut_mrf_add_neighbors(m, 1, &a, &b, NULL);
+    for (k = 0; k < 9; k++) V[k] = 0;
+    V[1] = V[3] = V[5] = V[7] = 1e13;
+    V[2] = V[6] = 2e13 + 19;
+    gcut_mrf_set_smooth_table(m, GCUT_V_TABLE, V, 9);
+    st = gcut_mrf_optimize(m, GCUT_OPT_EXPANSION, &e);
+    CHECK(st == GCUT_ENOTREGULAR, "integer non-metric within 1e-12 refused (st=%d)", st);
+    gcut_mrf_free(m);
+
+    /* exact + cancel: GCUT_ECANCELLED, the optimal labeling kept */
+    m = NULL;
+    gcut_mrf_create(&m, 2, 2, NULL);
+    D[0] = 0; D[1] = 5; D[2] = 5; D[3] = 0;
+    gcut_mrf_set_data_costs(m, D, 4);
+    gcut_mrf_add_neighbors(m, 1, &a, &b, NULL);
+    gcut_mrf_set_smooth(m, GCUT_V_LINEAR, 1, -1);
+    gcut_mrf_set_progress(m, cancel_first, NULL);
+    st = gcut_mrf_optimize(m, GCUT_OPT_EXACT, &e);
+    gcut_mrf_get_labels(m, f, 2);
+    CHECK(st == GCUT_ECANCELLED && f[0] == 0 && f[1] == 1 && e == 1,
+          "exact honours cancel (st=%d labels %d %d E=%g)", st, f[0], f[1], e);
+    gcut_mrf_free(m);
+}
+
 int main(void)
 {
     test_exact();
@@ -1006,6 +1081,7 @@ int main(void)
     test_grid();
     test_grid_oracle();
     test_bad_inputs();
+    test_review_values();
     test_oom();
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail != 0;

@@ -106,6 +106,16 @@ def test_progress_and_cancel():
     m3.set_grid((W, H), 4)
     with pytest.raises(gcut.Cancelled):
         m3.optimize("expansion", progress=lambda c, l, e: 1 / 0)
+    # the exact optimizer too (it calls back once, after its max-flow; the exception
+    # was lost and optimize returned normally), keeping its optimal labeling
+    m4 = gcut.MRF(2, 2)
+    m4.set_data_costs(np.array([[0.0, 5.0], [5.0, 0.0]]))
+    m4.add_neighbors([0], [1])
+    m4.set_smooth("linear", 1.0)
+    with pytest.raises(gcut.Cancelled) as info:
+        m4.optimize("exact", progress=lambda c, l, e: 1 / 0)
+    assert isinstance(info.value.__cause__, ZeroDivisionError)
+    assert list(m4.get_labels()) == [0, 1]
 
 
 def test_float32_costs_and_grid_weights():
