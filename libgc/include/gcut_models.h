@@ -79,7 +79,10 @@ typedef struct gcut_scene gcut_scene;
 #define GCUT_SCENE_ALGORITHM  18  /* gcut_scene_multicam: 1 = algorithm I (default), 12 = I+II
                                      (gcut_scene_multicam12 without the active output)        */
 #define GCUT_SCENE_BAND_MEAN  16  /* 0 (default): cost = min(mean over bands of BT, trunc)^power;
-                                     1: mean over bands of min(BT_band, trunc)^power              */
+                                     1: mean over bands of min(BT_band, trunc)^power.  Sec. 4.5.1
+                                     ("intensity intervals for each band ... then take the average
+                                     data penalty") does not say whether the average is taken
+                                     before or after truncating and squaring; both are offered */
 
 #define GCUT_PAIRS_ADJACENT 0     /* views (i, i+1) in the given order */
 #define GCUT_PAIRS_ALL      1     /* all i < j */
