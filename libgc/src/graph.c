@@ -824,6 +824,9 @@ static double grid_mul(double w, double sc)
     return w == 0 ? 0 : w * sc;
 }
 
+/* A scale for which grid_mul(w, s) == w * s + 0.0 for every w: finite and > 0. */
+static int plain_scale(double s) { return s > 0 && s < GCUT_INF; }
+
 /* The two entry points share this.  Capacities of offset k at position p:
  *   per-offset arrays (shared == 0): cap[k*n + p], rev[k*n + p] (rev NULL: cap);
  *   shared weights (shared == 1):     w[p] * scale[k], w[p] * rscale[k], with
@@ -901,10 +904,23 @@ static gcut_status grid_edges(gcut_graph *g, const char *what, gcut_index first,
                 if (rev != NULL) rp = rev + base + (size_t)row;
                 else { rp = cp; rstep = cstep; }
                 /* branch-free scan of a row; the exact culprit is found below */
-                for (x = b.lo[2]; x < b.hi[2]; x++) {
-                    double c = grid_mul(cp[x * cstep], sk), r = grid_mul(rp[x * rstep], rk);
-                    bad |= !(c >= 0) | !(r >= 0);
-                    cnt += !(c == 0 && r == 0);
+                if (!skip && cstep == 1 && plain_scale(sk) &&
+                    (rp == cp ? rk == sk : rstep == 1 && plain_scale(rk))) {
+                    /* contiguous weights, finite positive scales: w * s is negative or
+                     * NaN only if w is (a negative w whose product underflows to -0
+                     * is flagged here and then found harmless by the exact check) */
+                    if (rp == cp) {
+                        for (x = b.lo[2]; x < b.hi[2]; x++) bad |= !(cp[x] >= 0);
+                    } else {
+                        for (x = b.lo[2]; x < b.hi[2]; x++)
+                            bad |= !(cp[x] >= 0) | !(rp[x] >= 0);
+                    }
+                } else {
+                    for (x = b.lo[2]; x < b.hi[2]; x++) {
+                        double c = grid_mul(cp[x * cstep], sk), r = grid_mul(rp[x * rstep], rk);
+                        bad |= !(c >= 0) | !(r >= 0);
+                        cnt += !(c == 0 && r == 0);
+                    }
                 }
                 if (all_int && !bad)
                     for (x = b.lo[2]; x < b.hi[2]; x++) {
@@ -972,6 +988,33 @@ static gcut_status grid_edges(gcut_graph *g, const char *what, gcut_index first,
                         put_edge(g, first + row + x, first + row + x + b.delta, c, r);
                     }
                     e = g->n_edges;
+                    continue;
+                }
+                if (cstep == 1 && rstep == 1 && plain_scale(sk) && plain_scale(rk)) {
+                    /* the common case without grid_mul's branches: w * s + 0.0 is
+                     * grid_mul(w, s) for a finite positive s (+0.0 turns -0 into 0) */
+                    for (x = b.lo[2]; x < b.hi[2]; x++) {
+                        gcut_index i = first + row + x, j = i + b.delta, a = 2 * e;
+                        double c = cp[x] * sk + 0.0, r = rp[x] * rk + 0.0;
+                        arcs[a].head = j;
+                        arcs[a].r_cap = c;
+                        arcs[a + 1].head = i;
+                        arcs[a + 1].r_cap = r;
+#ifndef GCUT_ARCS_CSR
+                        arcs[a].aux = nodes[i].first;
+                        nodes[i].first = a;
+                        arcs[a + 1].aux = nodes[j].first;
+                        nodes[j].first = a + 1;
+#else
+                        arcs[a].aux = 0;
+                        arcs[a + 1].aux = 0;
+                        nodes[i].first++;
+                        nodes[j].first++;
+#endif
+                        ecap[e] = (c == GCUT_INF) ? r : c;
+                        e++;
+                    }
+                    g->n_edges = e;
                     continue;
                 }
                 for (x = b.lo[2]; x < b.hi[2]; x++) {

@@ -342,6 +342,30 @@ static void range_bad_inputs(void)
                                                GCUT_GRID_SKIP_ZERO) == GCUT_OK &&
                   (size_t)gcut_graph_edge_count(g) == e0,
               "scaled: inf weight x scale 0 is capacity 0 (%s)", gcut_graph_errmsg(g));
+        /* a weight of -0 with a positive scale is capacity +0 (the branch-free path
+         * adds +0.0), a tiny negative weight whose product underflows to -0 is not
+         * "negative" (the exact check decides) */
+        {
+            gcut_graph *h = NULL;
+            double two = 2, tiny = 1e-300, f0, r0, r1;
+            gcut_index e;
+            w[4] = 1;
+            w[0] = -0.0;
+            w[1] = -1e-300;
+            gcut_graph_create(&h, 0, 0, NULL);
+            gcut_graph_add_nodes(h, 6, NULL);
+            CHECK(gcut_graph_add_grid_edges_scaled(h, 0, 2, shape, 1, offs, w, &two, NULL, 0) ==
+                      GCUT_EINVAL, "scaled: -1e-300 x 2 accepted");
+            CHECK(gcut_graph_add_grid_edges_scaled(h, 0, 2, shape, 1, offs, w, &tiny, NULL, 0) ==
+                      GCUT_OK, "scaled: -1e-300 x 1e-300 (= -0) refused: %s", gcut_graph_errmsg(h));
+            for (e = 0; e < 2; e++) {
+                CHECK(gcut_graph_edge_flow(h, e, &f0, &r0, &r1) == GCUT_OK && r0 == 0 && r1 == 0 &&
+                          !signbit(r0) && !signbit(r1),
+                      "scaled: edge %ld capacity %g / %g (want +0)", (long)e, r0, r1);
+            }
+            gcut_graph_free(h);
+            w[0] = w[1] = 1;
+        }
         mem = gcut_graph_memory_used(g);
     }
     CHECK(gcut_graph_maxflow(g, 0, &f) == GCUT_OK && f == 0, "range: a failed call changed the "
