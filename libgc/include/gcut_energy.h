@@ -39,7 +39,12 @@
  * (1e100, so no sum of terms can overflow); NaN/inf give GCUT_EINVAL, larger
  * values GCUT_EOVERFLOW.  Hard constraints use gcut_energy_add_hard1/2 (they
  * become infinite-capacity links); forbidding (0,0) or (1,1) of a pair is not
- * regular and is refused.  The regularity verdict concerns the finite part.
+ * regular and is refused.  The regularity verdict concerns the finite part,
+ * except on a pair that carries a hard constraint (forbidding (0,1) or (1,0))
+ * or has a variable fixed by add_hard1: its projections have an infinite entry,
+ * so it is regular whatever its finite table, and its quadratic part becomes a
+ * unary term on the states the constraint allows (with (0,1) forbidden,
+ * x*y = y).
  *
  * Every failed call leaves the energy unchanged.
  */

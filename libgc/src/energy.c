@@ -745,13 +745,46 @@ static void cubic_to_pairs(gcut_energy *e)
     }
 }
 
+/* A pair whose quadratic part b' x_i x_j is a unary term on the states the hard
+ * constraints allow: forbidding (0,1) leaves x_j <= x_i, so x_i x_j = x_j;
+ * forbidding (1,0) gives x_i x_j = x_i; a variable fixed by add_hard1 turns it
+ * into a unary term of the other one (or 0).  Such a pair is regular whatever
+ * b' (with the infinite entries its projections are), and build() rewrites a
+ * b' > 0 that way instead of an n-link.  Returns the variable that takes b'
+ * (-1: the term vanishes), or -2 if the pair is not linearizable. */
+static gcut_index linear_var(const gcut_energy *e, const pair_t *p)
+{
+    unsigned char hi = e->v[p->i].hard1, hj = e->v[p->j].hard1;
+    if (hi & 1) return p->j;        /* x_i = 0 forbidden: x_i = 1, b' x_j */
+    if (hi & 2) return -1;          /* x_i = 1 forbidden: x_i = 0, nothing */
+    if (hj & 1) return p->i;
+    if (hj & 2) return -1;
+    if (p->hard & 1) return p->j;   /* (0,1) forbidden */
+    if (p->hard & 2) return p->i;   /* (1,0) forbidden */
+    return -2;
+}
+
 /* Excess of pair p: > 0 means not regular (beyond the tolerance). */
 static double pair_excess(const gcut_energy *e, const pair_t *p, double *raw)
 {
     double ex = p->b + p->bplus;
     *raw = ex;
     if (ex > 0 && ex <= excess_tolerance(e, p)) return 0.0;
+    if (ex > 0 && linear_var(e, p) != -2) return 0.0;
     return ex;
+}
+
+/* The n-link weight of pair p (b' = b + bplus <= 0: w = -b', clamped at 0 within
+ * the tolerance); a b' > 0 of a linearizable pair goes to its unary instead. */
+static double pair_weight(gcut_energy *e, const pair_t *p)
+{
+    double bq = p->b + p->bplus;
+    if (bq > 0) {
+        gcut_index u = linear_var(e, p);
+        if (u >= 0) e->v[u].tu += bq;
+        return 0.0;
+    }
+    return -bq;
 }
 
 /* Returns GCUT_OK or GCUT_ENOTREGULAR (message set). */
@@ -916,8 +949,7 @@ static gcut_status build(gcut_energy *e, int reuse)
         gcut_index nb = 0, base = gcut_graph_edge_count(e->g);
         for (t = 0; t < e->npairs; t++) {
             pair_t *p = &e->pairs[t];
-            double w = -(p->b + p->bplus), fwd, rev;
-            if (w < 0) w = 0.0;
+            double w = pair_weight(e, p), fwd, rev;
             e->v[p->j].tu -= w;
             fwd = (p->hard & 1) ? GCUT_INF : w;
             rev = (p->hard & 2) ? GCUT_INF : 0.0;
@@ -936,8 +968,7 @@ static gcut_status build(gcut_energy *e, int reuse)
             return gfail(e, rc, "add edges");
     } else for (t = 0; t < e->npairs; t++) {
         pair_t *p = &e->pairs[t];
-        double w = -(p->b + p->bplus), fwd, rev;
-        if (w < 0) w = 0.0; /* within tolerance (regularity was checked) */
+        double w = pair_weight(e, p), fwd, rev;
         e->v[p->j].tu -= w;
         fwd = (p->hard & 1) ? GCUT_INF : w;
         rev = (p->hard & 2) ? GCUT_INF : 0.0;

@@ -518,6 +518,117 @@ static void test_hard(int count)
     printf("hard constraints: %d energies (%ld infeasible)\n", count, infeasible);
 }
 
+/* Hard constraints make a pair regular whatever its finite part: forbidding (0,1)
+ * or (1,0) of (x, y), or fixing x or y, turns E00+E11 > E01+E10 into a projection
+ * with an infinite entry.  Random sums (often not regular) with hard constraints
+ * put on some of their non-regular pairs: the verdict equals "every pair whose
+ * worst projection of the finite part exceeds 0 carries a hard2 or a fixed
+ * variable", and accepted ones minimize to the brute-force feasible minimum. */
+static void test_hard_linear(int count)
+{
+    static prob P;
+    static double E[1 << MAXV];
+    static unsigned char F[1 << MAXV];
+    int it, x, k, i, j;
+    long accepted = 0, rejected = 0, rescued = 0;
+    for (it = 0; it < count; it++) {
+        gcut_energy *e = NULL;
+        double val, mn = HUGE_VAL;
+        gcut_status rc;
+        int want_ok = 1, any_bad = 0, s;
+        do { gen(&P, 1); } while (P.n < 2);
+        P.nh1 = 0;
+        P.nh2 = 0;
+        table(&P, E, NULL);
+        s = 1 << P.n;
+        /* hard constraints on some of the non-regular pairs (and a few random ones) */
+        for (i = 0; i < P.n; i++)
+            for (j = i + 1; j < P.n; j++) {
+                double w = -HUGE_VAL;
+                int bi = 1 << i, bj = 1 << j;
+                for (x = 0; x < s; x++) {
+                    double q;
+                    if (x & (bi | bj)) continue;
+                    q = E[x] + E[x | bi | bj] - E[x | bi] - E[x | bj];
+                    if (q > w) w = q;
+                }
+                if (w > 0) any_bad = 1;
+                if (w > 0 && irand(0, 4) != 0 && P.nh2 < 8 && P.nh1 < 8) {
+                    if (irand(0, 3) == 0) {
+                        P.h1v[P.nh1] = irand(0, 1) ? i : j; P.h1a[P.nh1] = irand(0, 1); P.nh1++;
+                    } else {
+                        P.h2x[P.nh2] = i; P.h2y[P.nh2] = j; P.h2a[P.nh2] = irand(0, 1);
+                        P.h2b[P.nh2] = 1 - P.h2a[P.nh2]; P.nh2++;
+                    }
+                } else if (w <= 0 && irand(0, 9) == 0 && P.nh2 < 8) {
+                    P.h2x[P.nh2] = i; P.h2y[P.nh2] = j; P.h2a[P.nh2] = irand(0, 1);
+                    P.h2b[P.nh2] = 1 - P.h2a[P.nh2]; P.nh2++;
+                }
+            }
+        /* the expected verdict */
+        for (i = 0; i < P.n && want_ok; i++)
+            for (j = i + 1; j < P.n && want_ok; j++) {
+                double w = -HUGE_VAL;
+                int bi = 1 << i, bj = 1 << j, cover = 0;
+                for (x = 0; x < s; x++) {
+                    double q;
+                    if (x & (bi | bj)) continue;
+                    q = E[x] + E[x | bi | bj] - E[x | bi] - E[x | bj];
+                    if (q > w) w = q;
+                }
+                for (k = 0; k < P.nh1; k++) if (P.h1v[k] == i || P.h1v[k] == j) cover = 1;
+                for (k = 0; k < P.nh2; k++)
+                    if ((P.h2x[k] == i && P.h2y[k] == j) || (P.h2x[k] == j && P.h2y[k] == i)) cover = 1;
+                if (w > 0 && !cover) want_ok = 0;
+            }
+        table(&P, E, F);
+        for (x = 0; x < s; x++) if (F[x] && E[x] < mn) mn = E[x];
+        gcut_energy_create(&e, 0, 0, NULL);
+        rc = load(e, &P);
+        CHECK(rc == GCUT_OK, "hard-linear load %s", gcut_energy_errmsg(e));
+        rc = gcut_energy_minimize(e, 0, &val);
+        if (!want_ok) {
+            rejected++;
+            CHECK(rc == GCUT_ENOTREGULAR, "it=%d: not regular but rc=%d", it, rc);
+        } else if (mn == HUGE_VAL) {
+            CHECK(rc == GCUT_EINFINITE, "it=%d: infeasible but rc=%d (%s)", it, rc, gcut_energy_errmsg(e));
+        } else {
+            int xs = 0;
+            accepted++;
+            if (any_bad) rescued++;
+            CHECK(rc == GCUT_OK, "it=%d: regular with its hard constraints, rc=%d %s", it, rc,
+                  gcut_energy_errmsg(e));
+            for (k = 0; k < P.n; k++) if (gcut_energy_value(e, k) == 1) xs |= 1 << k;
+            CHECK(rc != GCUT_OK || (val == mn && F[xs] && E[xs] == mn),
+                  "it=%d: hard-linear min %g vs brute %g", it, val, mn);
+            /* one more (any) table on a constrained pair, re-solved from the flow */
+            if (rc == GCUT_OK && P.nh2 > 0 && P.nt < MAXT) {
+                double t[4];
+                int v2[2];
+                k = irand(0, P.nh2 - 1);
+                v2[0] = P.h2x[k]; v2[1] = P.h2y[k];
+                random_table(t, 4, 1);
+                add(&P, 2, v2, t);
+                table(&P, E, F);
+                mn = HUGE_VAL;
+                for (x = 0; x < s; x++) if (F[x] && E[x] < mn) mn = E[x];
+                CHECK(gcut_energy_add_term2(e, v2[0], v2[1], t) == GCUT_OK, "add_term2");
+                rc = gcut_energy_minimize(e, GCUT_REUSE_TREES, &val);
+                xs = 0;
+                for (k = 0; k < P.n; k++) if (gcut_energy_value(e, k) == 1) xs |= 1 << k;
+                CHECK(rc == GCUT_OK && val == mn && F[xs] && E[xs] == mn,
+                      "it=%d: hard-linear re-solve rc=%d min %g vs brute %g (%s)", it, rc, val, mn,
+                      gcut_energy_errmsg(e));
+            }
+        }
+        gcut_energy_free(e);
+    }
+    CHECK(rescued > count / 20 && rejected > count / 20, "hard-linear mix too thin (%ld rescued, %ld rejected)",
+          rescued, rejected);
+    printf("hard constraints on non-regular pairs: %d energies (%ld accepted, %ld of them regular only "
+           "through their hard constraints; %ld not regular)\n", count, accepted, rescued, rejected);
+}
+
 /* ---- 4. OOM loop -------------------------------------------------------------------- */
 typedef struct { long count, fail_at; size_t live; } fault;
 static void *fa_alloc(void *ud, size_t n)
@@ -766,6 +877,7 @@ int main(int argc, char **argv)
     test_reuse(n / 20 + 1);
     test_reuse_grid();
     test_hard(n / 10 + 1);
+    test_hard_linear(n / 5 + 1);
     test_oom();
     if (failures) { printf("test_energy: %d FAILURES\n", failures); return 1; }
     printf("test_energy: all passed\n");
