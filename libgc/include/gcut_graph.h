@@ -167,9 +167,13 @@ GCUT_API gcut_status gcut_graph_add_tweights_range(gcut_graph *g, gcut_index fir
 /* Change the capacities of an existing edge to new absolute values (>= 0) after
  * or before a maxflow; for dynamic re-solves.  Its end nodes are marked changed.
  * Flow above a new capacity is sent back and balanced through the end nodes'
- * t-links (Kohli & Torr), so later flows and cuts are those of the new graph.
- * GCUT_EUNSUPPORTED for an edge infinite in both directions after a maxflow
- * (its flow is not tracked). */
+ * t-links (Kohli & Torr), so later flow values and cuts are those of the new
+ * graph; the edge flows (gcut_graph_edge_flow) respect the new capacities but
+ * need not be conserved at those end nodes (the excess is carried by their
+ * t-links; the same holds after negative t-link deltas).  A graph built afresh
+ * gives a conserving flow.  GCUT_EUNSUPPORTED for an edge infinite in both
+ * directions after a maxflow, also one that failed with GCUT_EINFINITE (its
+ * flow is not tracked). */
 GCUT_API gcut_status gcut_graph_set_edge_capacity(gcut_graph *g, gcut_index edge,
                                                   double cap, double rev);
 
@@ -183,7 +187,11 @@ GCUT_API gcut_status gcut_graph_mark_node(gcut_graph *g, gcut_index i);
  * GCUT_EINFINITE if an infinite-capacity path joins source and sink (detected
  * when it is found; the graph stays usable), GCUT_ENOMEM/GCUT_ELIMIT for the
  * solver's buffers (graph unchanged), GCUT_EOVERFLOW if finite real capacities
- * near DBL_MAX made the flow value infinite (the cut is still valid). */
+ * near DBL_MAX made the flow value infinite, or if integer capacities gave a
+ * flow of 2^53 or more, which may be inexact (possible only with infinite
+ * t-links on both sides; the cut is valid in both cases).  After GCUT_EINFINITE
+ * the flow pushed so far stays: capacity changes then follow the rules for a
+ * solved graph. */
 GCUT_API gcut_status gcut_graph_maxflow(gcut_graph *g, int flags, double *flow);
 
 /* Side of node i in the minimum cut found by the last maxflow: GCUT_SOURCE or

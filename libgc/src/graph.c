@@ -1381,12 +1381,26 @@ gcut_status gcut__graph_solved_as(gcut_graph *g, gcut_status st)
 {
     if (g == NULL) return st;
     if (st == GCUT_OK) g->cut_stale = 0;
-    else if (st == GCUT_EINFINITE) g->cut_stale = 1;
+    else if (st == GCUT_EINFINITE) {
+        /* flow may have been pushed before the path was found: from now on the
+         * graph is in the state of a solved one for capacity changes (negative
+         * t-link deltas, the guard on edges infinite both ways) */
+        g->cut_stale = 1;
+        g->ever_solved = 1;
+    }
     if (st == GCUT_OK && !(g->flow - g->flow == 0)) /* +-inf or NaN from finite capacities */
         return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
                           "maxflow: the flow value %g left the range of doubles (finite "
                           "capacities near 1.8e308 summed past it); the cut is still valid",
                           g->flow);
+    /* integer capacities: the finite terminal capacities bound the flow (checked
+     * as they are added) unless both terminals have infinite t-links; then only
+     * the flow itself tells whether every partial sum stayed below 2^53 */
+    if (st == GCUT_OK && g->all_int && (g->flow >= GCUT_EXACT_LIMIT || -g->flow >= GCUT_EXACT_LIMIT))
+        return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
+                          "maxflow: integer capacities, but the flow %.17g reached 2^53: it may "
+                          "not be exact (infinite t-links on both sides leave it unbounded by the "
+                          "terminal capacities)", g->flow);
     return st;
 }
 

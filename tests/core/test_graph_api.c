@@ -456,9 +456,72 @@ static void review_cases(void)
     gcut_graph_free(g);
 }
 
+/* From the differential solver review: (1) a solve that fails with GCUT_EINFINITE
+ * has pushed flow, so an edge infinite both ways (whose flow is not tracked)
+ * cannot be made finite afterwards -- it was, and the next solve gave 7 instead
+ * of 3; negative t-link deltas are allowed after it as after any solve.  (2)
+ * integer capacities with infinite t-links on both sides: a flow of 2^53 or more
+ * is reported as GCUT_EOVERFLOW (it was OK with 13510798882111492 for the exact
+ * 3 (2^52 + 1)).  Both for BK and EIBFS. */
+static void solver_review_cases(void)
+{
+    int algo;
+    for (algo = GCUT_ALGO_BK; algo <= GCUT_ALGO_EIBFS; algo++) {
+        gcut_graph *g = NULL;
+        gcut_index e01, e21, k;
+        double flow = 0, c = 4503599627370497.0; /* 2^52 + 1 */
+        CHECK(gcut_graph_create(&g, 0, 0, NULL) == GCUT_OK, "create");
+        gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, algo);
+        gcut_graph_add_nodes(g, 3, NULL);
+        gcut_graph_add_tweights(g, 0, 5, 0);
+        gcut_graph_add_tweights(g, 1, 0, GCUT_INF);
+        gcut_graph_add_tweights(g, 2, GCUT_INF, 0);
+        gcut_graph_add_edge(g, 0, 1, GCUT_INF, GCUT_INF, &e01);
+        gcut_graph_add_edge(g, 2, 1, GCUT_INF, 0, &e21);
+        CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_EINFINITE, "algo %d: infinite path", algo);
+        CHECK(gcut_graph_set_edge_capacity(g, e21, 2, 0) == GCUT_OK, "algo %d: e21 finite: %s", algo,
+              gcut_graph_errmsg(g));
+        CHECK(gcut_graph_set_edge_capacity(g, e01, 1, 0) == GCUT_EUNSUPPORTED,
+              "algo %d: an edge infinite both ways made finite after a failed solve", algo);
+        CHECK(gcut_graph_add_tweights(g, 0, -1, 0) == GCUT_OK,
+              "algo %d: negative delta after a failed solve: %s", algo, gcut_graph_errmsg(g));
+        CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK && flow == 6,
+              "algo %d: re-solve flow %g (4 over the infinite edge + 2)", algo, flow);
+        gcut_graph_free(g);
+
+        g = NULL;
+        gcut_graph_create(&g, 0, 0, NULL);
+        gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, algo);
+        gcut_graph_add_nodes(g, 6, NULL);
+        for (k = 0; k < 3; k++) {
+            gcut_graph_add_tweights(g, 2 * k, GCUT_INF, 0);
+            gcut_graph_add_tweights(g, 2 * k + 1, 0, GCUT_INF);
+            CHECK(gcut_graph_add_edge(g, 2 * k, 2 * k + 1, c, 0, NULL) == GCUT_OK, "edge 2^52+1");
+        }
+        CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_EOVERFLOW &&
+                  strstr(gcut_graph_errmsg(g), "2^53") != NULL,
+              "algo %d: integer flow past 2^53: %s", algo, gcut_graph_errmsg(g));
+        gcut_graph_free(g);
+        /* just below: exact and OK */
+        g = NULL;
+        gcut_graph_create(&g, 0, 0, NULL);
+        gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, algo);
+        gcut_graph_add_nodes(g, 4, NULL);
+        for (k = 0; k < 2; k++) {
+            gcut_graph_add_tweights(g, 2 * k, GCUT_INF, 0);
+            gcut_graph_add_tweights(g, 2 * k + 1, 0, GCUT_INF);
+            gcut_graph_add_edge(g, 2 * k, 2 * k + 1, c - 2, 0, NULL);
+        }
+        CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK && flow == 2 * (c - 2),
+              "algo %d: integer flow below 2^53: %.17g", algo, flow);
+        gcut_graph_free(g);
+    }
+}
+
 int main(void)
 {
     review_cases();
+    solver_review_cases();
     bad_input();
     infinite();
     exactness();
