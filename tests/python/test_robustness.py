@@ -665,6 +665,16 @@ def test_segments_refused_after_an_infinite_path_until_a_solve_succeeds():
     g.set_edge_capacity(e, 4, float("inf"))
     assert g.maxflow(reuse_trees=True) == 4
     assert list(g.get_segments()) == [0, 0, 1]
+    # a FIRST solve that fails names that failure too (it said 'no maxflow has run')
+    h = gcut.Graph()
+    h.add_nodes(2)
+    h.add_tedge(0, float("inf"), 0)
+    h.add_tedge(1, 0, float("inf"))
+    h.add_edge(0, 1, float("inf"), 0)
+    with pytest.raises(gcut.errors.InfiniteFlowError):
+        h.maxflow()
+    with pytest.raises(gcut.errors.MisuseError, match="infinite path"):
+        h.get_segment(0)
 
 
 # ---- from an adversarial review of the binding (each crashed or misled before) ----------

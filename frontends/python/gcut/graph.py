@@ -459,11 +459,11 @@ class Graph(Handle):
         i = index_arg(i, "get_segment", "node")
         r = fn("gcut_graph_segment")(self._handle(), i)
         if r < 0:
-            if not self._solved:
-                raise MisuseError("get_segment: no maxflow has run")
             if getattr(self, "_cut_stale", False):
                 raise MisuseError("get_segment: the last maxflow failed (infinite path): "
                                   "no cut until a maxflow succeeds")
+            if not self._solved:
+                raise MisuseError("get_segment: no maxflow has run")
             raise RangeError("get_segment: node %d not in [0,%d)" % (i, self._n))
         return int(r)
 
