@@ -635,25 +635,34 @@ static gcut_status reserve_edges(gcut_graph *g, size_t k, const char *what)
                       sizeof(gcut__arc), what);
 }
 
+/* The two arcs of edge e = (i, i + delta) with capacities c, r (EDGE form:
+ * prepended to the arc lists of i and i + delta), and its caller capacity. */
+static void arc_pair_put(gcut__arc *arcs, gcut__node *nodes, double *ecap, gcut_index e,
+                     gcut_index i, gcut_index delta, double c, double r)
+{
+    gcut_index j = i + delta, a = 2 * e;
+    arcs[a].head = j;
+    arcs[a].r_cap = c;
+    arcs[a + 1].head = i;
+    arcs[a + 1].r_cap = r;
+#ifndef GCUT_ARCS_CSR
+    arcs[a].aux = nodes[i].first;
+    nodes[i].first = a;
+    arcs[a + 1].aux = nodes[j].first;
+    nodes[j].first = a + 1;
+#else
+    arcs[a].aux = 0;
+    arcs[a + 1].aux = 0;
+    nodes[i].first++; /* EDGE form: out-degrees, for gcut__graph_finalize */
+    nodes[j].first++;
+#endif
+    ecap[e] = (c == GCUT_INF) ? r : c;
+}
+
 static void put_edge(gcut_graph *g, gcut_index i, gcut_index j, double cap, double rev)
 {
-    gcut_index e = g->n_edges, a = 2 * e;
-    g->arcs[a].head = j;
-    g->arcs[a].r_cap = cap;
-    g->arcs[a + 1].head = i;
-    g->arcs[a + 1].r_cap = rev;
-#ifndef GCUT_ARCS_CSR
-    g->arcs[a].aux = g->nodes[i].first;
-    g->nodes[i].first = a;
-    g->arcs[a + 1].aux = g->nodes[j].first;
-    g->nodes[j].first = a + 1;
-#else
-    g->arcs[a].aux = 0;
-    g->arcs[a + 1].aux = 0;
-    g->nodes[i].first++; /* EDGE form: out-degrees, for gcut__graph_finalize */
-    g->nodes[j].first++;
-#endif
-    g->ecap[e] = (cap == GCUT_INF) ? rev : cap;
+    gcut_index e = g->n_edges;
+    arc_pair_put(g->arcs, g->nodes, g->ecap, e, i, j - i, cap, rev);
     g->n_edges = e + 1;
     if (j - i > g->max_span) g->max_span = j - i;
     if (i - j > g->max_span) g->max_span = i - j;
@@ -993,51 +1002,15 @@ static gcut_status grid_edges(gcut_graph *g, const char *what, gcut_index first,
                 if (cstep == 1 && rstep == 1 && plain_scale(sk) && plain_scale(rk)) {
                     /* the common case without grid_mul's branches: w * s + 0.0 is
                      * grid_mul(w, s) for a finite positive s (+0.0 turns -0 into 0) */
-                    for (x = b.lo[2]; x < b.hi[2]; x++) {
-                        gcut_index i = first + row + x, j = i + b.delta, a = 2 * e;
-                        double c = cp[x] * sk + 0.0, r = rp[x] * rk + 0.0;
-                        arcs[a].head = j;
-                        arcs[a].r_cap = c;
-                        arcs[a + 1].head = i;
-                        arcs[a + 1].r_cap = r;
-#ifndef GCUT_ARCS_CSR
-                        arcs[a].aux = nodes[i].first;
-                        nodes[i].first = a;
-                        arcs[a + 1].aux = nodes[j].first;
-                        nodes[j].first = a + 1;
-#else
-                        arcs[a].aux = 0;
-                        arcs[a + 1].aux = 0;
-                        nodes[i].first++;
-                        nodes[j].first++;
-#endif
-                        ecap[e] = (c == GCUT_INF) ? r : c;
-                        e++;
-                    }
+                    for (x = b.lo[2]; x < b.hi[2]; x++, e++)
+                        arc_pair_put(arcs, nodes, ecap, e, first + row + x, b.delta,
+                                 cp[x] * sk + 0.0, rp[x] * rk + 0.0);
                     g->n_edges = e;
                     continue;
                 }
-                for (x = b.lo[2]; x < b.hi[2]; x++) {
-                    gcut_index i = first + row + x, j = i + b.delta, a = 2 * e;
-                    double c = grid_mul(cp[x * cstep], sk), r = grid_mul(rp[x * rstep], rk);
-                    arcs[a].head = j;
-                    arcs[a].r_cap = c;
-                    arcs[a + 1].head = i;
-                    arcs[a + 1].r_cap = r;
-#ifndef GCUT_ARCS_CSR
-                    arcs[a].aux = nodes[i].first;
-                    nodes[i].first = a;
-                    arcs[a + 1].aux = nodes[j].first;
-                    nodes[j].first = a + 1;
-#else
-                    arcs[a].aux = 0;
-                    arcs[a + 1].aux = 0;
-                    nodes[i].first++;
-                    nodes[j].first++;
-#endif
-                    ecap[e] = (c == GCUT_INF) ? r : c;
-                    e++;
-                }
+                for (x = b.lo[2]; x < b.hi[2]; x++, e++)
+                    arc_pair_put(arcs, nodes, ecap, e, first + row + x, b.delta,
+                             grid_mul(cp[x * cstep], sk), grid_mul(rp[x * rstep], rk));
                 g->n_edges = e;
             }
     }

@@ -463,12 +463,28 @@ static void review_cases(void)
  * integer capacities with infinite t-links on both sides: a flow of 2^53 or more
  * is reported as GCUT_EOVERFLOW (it was OK with 13510798882111492 for the exact
  * 3 (2^52 + 1)).  Both for BK and EIBFS. */
+/* k node pairs (source INF -> edge of capacity c -> sink INF) solved by algo */
+static gcut_graph *inf_pairs(int algo, int k, double c)
+{
+    gcut_graph *g = NULL;
+    gcut_index i;
+    gcut_graph_create(&g, 0, 0, NULL);
+    gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, algo);
+    gcut_graph_add_nodes(g, 2 * k, NULL);
+    for (i = 0; i < k; i++) {
+        gcut_graph_add_tweights(g, 2 * i, GCUT_INF, 0);
+        gcut_graph_add_tweights(g, 2 * i + 1, 0, GCUT_INF);
+        CHECK(gcut_graph_add_edge(g, 2 * i, 2 * i + 1, c, 0, NULL) == GCUT_OK, "edge %.17g", c);
+    }
+    return g;
+}
+
 static void solver_review_cases(void)
 {
     int algo;
     for (algo = GCUT_ALGO_BK; algo <= GCUT_ALGO_EIBFS; algo++) {
         gcut_graph *g = NULL;
-        gcut_index e01, e21, k;
+        gcut_index e01, e21;
         double flow = 0, c = 4503599627370497.0; /* 2^52 + 1 */
         CHECK(gcut_graph_create(&g, 0, 0, NULL) == GCUT_OK, "create");
         gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, algo);
@@ -489,29 +505,13 @@ static void solver_review_cases(void)
               "algo %d: re-solve flow %g (4 over the infinite edge + 2)", algo, flow);
         gcut_graph_free(g);
 
-        g = NULL;
-        gcut_graph_create(&g, 0, 0, NULL);
-        gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, algo);
-        gcut_graph_add_nodes(g, 6, NULL);
-        for (k = 0; k < 3; k++) {
-            gcut_graph_add_tweights(g, 2 * k, GCUT_INF, 0);
-            gcut_graph_add_tweights(g, 2 * k + 1, 0, GCUT_INF);
-            CHECK(gcut_graph_add_edge(g, 2 * k, 2 * k + 1, c, 0, NULL) == GCUT_OK, "edge 2^52+1");
-        }
+        g = inf_pairs(algo, 3, c);
         CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_EOVERFLOW &&
                   strstr(gcut_graph_errmsg(g), "2^53") != NULL,
               "algo %d: integer flow past 2^53: %s", algo, gcut_graph_errmsg(g));
         gcut_graph_free(g);
         /* just below: exact and OK */
-        g = NULL;
-        gcut_graph_create(&g, 0, 0, NULL);
-        gcut_graph_set_option(g, GCUT_OPT_ALGORITHM, algo);
-        gcut_graph_add_nodes(g, 4, NULL);
-        for (k = 0; k < 2; k++) {
-            gcut_graph_add_tweights(g, 2 * k, GCUT_INF, 0);
-            gcut_graph_add_tweights(g, 2 * k + 1, 0, GCUT_INF);
-            gcut_graph_add_edge(g, 2 * k, 2 * k + 1, c - 2, 0, NULL);
-        }
+        g = inf_pairs(algo, 2, c - 2);
         CHECK(gcut_graph_maxflow(g, 0, &flow) == GCUT_OK && flow == 2 * (c - 2),
               "algo %d: integer flow below 2^53: %.17g", algo, flow);
         gcut_graph_free(g);
