@@ -41,7 +41,8 @@ typedef struct gcut_graph gcut_graph;
  * change the ABI.  Values are doubles; integer options are rounded. */
 #define GCUT_OPT_MAX_NODES    1  /* refuse to grow past this many nodes (default: index limit) */
 #define GCUT_OPT_MAX_ARCS     2  /* refuse to grow past this many arcs  (default: index limit) */
-#define GCUT_OPT_MEMORY_LIMIT 3  /* bytes; 0 = none.  Growth beyond fails with GCUT_ELIMIT    */
+#define GCUT_OPT_MEMORY_LIMIT 3  /* bytes of the graph's arrays (not the handle itself); 0 =
+                                    none.  Growth beyond fails with GCUT_ELIMIT             */
 #define GCUT_OPT_ALGORITHM    4  /* GCUT_ALGO_* (default GCUT_ALGO_AUTO: BK, or the
                                     incremental-BFS solver on the graph shapes where it
                                     was measured faster, see libgc/src/maxflow_alt.c); a
@@ -218,8 +219,11 @@ GCUT_API gcut_status gcut_graph_get_edge_flows(const gcut_graph *g, gcut_index f
 /* The last flow value. */
 GCUT_API double gcut_graph_flow(const gcut_graph *g);
 
-/* Bytes currently allocated by g, and a prediction for a graph of the given size
- * (nodes, edges) that does not allocate anything. */
+/* Bytes currently allocated by g (its arrays plus the handle, so up to
+ * sizeof(gcut_graph) more than GCUT_OPT_MEMORY_LIMIT counts; solver buffers
+ * allocated by a maxflow stay for the next one, also after a failed one), and a
+ * prediction for a graph of the given size (nodes, edges) that does not
+ * allocate anything. */
 GCUT_API size_t gcut_graph_memory_used(const gcut_graph *g);
 GCUT_API gcut_status gcut_graph_estimate_bytes(double nodes, double edges, double *bytes);
 
