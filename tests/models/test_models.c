@@ -9,6 +9,8 @@
  *    independent evaluation of the thesis energy (4.4 resp. 4.2, hard
  *    constraints = infinity) of the configuration it encodes; its minimum
  *    equals the enumerated minimum;
+ *  - runs to convergence: no further alpha-expansion lowers the energy (kz2,
+ *    multicam, I+II);
  *  - full runs: uniqueness (kz2) / visibility (multicam) hold on every result,
  *    the reported energy equals the independent evaluation and is not above
  *    the initial one;
@@ -729,6 +731,75 @@ static void test_runs(int count)
     }
 }
 
+/* ---- 3b. runs to convergence are local minima of the expansion -------------------------
+ * After a run with GCUT_SCENE_CYCLES = 0 (until no move changes anything), no
+ * alpha-expansion lowers the energy: the moves the runs skip ("nothing changed
+ * since this alpha's last expansion") were indeed useless.  kz2, multicam and
+ * I+II, random scenes, offsets of either sign, random lambda. */
+static void test_convergence(int count)
+{
+    int it, alpha;
+    long runs = 0;
+    for (it = 0; it < count; it++) {
+        scene_def d = {0};
+        gcut_scene *s;
+        long p, N, NT;
+        int *lab, *nw;
+        unsigned char *act;
+        double E, En, val;
+        d.nv = irand(2, 3); d.W = irand(3, 10); d.H = irand(1, 4); d.C = irand(0, 1) ? 3 : 1;
+        d.D = irand(2, 7);
+        d.off[0] = 0;
+        d.off[1] = irand(0, 1) ? 1 : -1;
+        d.off[2] = 2 * d.off[1];
+        random_images(&d, irand(2, 7));
+        N = (long)d.W * d.H; NT = N * d.nv;
+        s = make_scene(&d);
+        CHECK(s != NULL, "create");
+        if (!s) { free_images(&d); continue; }
+        gcut_scene_set_option(s, GCUT_SCENE_CYCLES, 0);
+        gcut_scene_set_option(s, GCUT_SCENE_SEED, irand(0, 4));
+        if (irand(0, 1)) gcut_scene_set_option(s, GCUT_SCENE_LAMBDA, irand(0, 50));
+        lab = malloc(sizeof(int) * (size_t)NT);
+        nw = malloc(sizeof(int) * (size_t)NT);
+        act = malloc((size_t)NT * 3);
+        if (d.nv == 2) {
+            CHECK(gcut_scene_kz2(s, lab, NULL, &E) == GCUT_OK, "kz2: %s", gcut_scene_errmsg(s));
+            runs++;
+            for (alpha = 0; alpha < d.D; alpha++) {
+                long np;
+                CHECK(gcut__kz2_graph_move(s, alpha, lab, nw, &np) == GCUT_OK, "kz2 move");
+                En = gcut__kz2_energy(s, nw);
+                CHECK(!(En < E - 1e-6 * (1 + fabs(E))),
+                      "kz2 it %d: converged at %g, expansion on %d gives %g", it, E, alpha, En);
+            }
+        }
+        CHECK(gcut_scene_multicam(s, lab, &E) == GCUT_OK, "multicam: %s", gcut_scene_errmsg(s));
+        runs++;
+        for (alpha = 0; alpha < d.D; alpha++) {
+            CHECK(gcut__mc_build(s, alpha, lab) == GCUT_OK &&
+                      gcut_energy_minimize(s->en, 0, &val) == GCUT_OK, "multicam move");
+            for (p = 0; p < NT; p++)
+                nw[p] = (s->mv[p] >= 0 && gcut_energy_value(s->en, s->mv[p]) == 1) ? alpha : lab[p];
+            En = gcut__mc_energy(s, nw);
+            CHECK(!(En < E - 1e-6 * (1 + fabs(E))),
+                  "multicam it %d: converged at %g, expansion on %d gives %g", it, E, alpha, En);
+        }
+        CHECK(gcut_scene_multicam12(s, lab, act, &E) == GCUT_OK, "I+II: %s", gcut_scene_errmsg(s));
+        runs++;
+        for (alpha = 0; alpha < d.D; alpha++) {
+            CHECK(gcut__m12_build(s, alpha, lab, act) == GCUT_OK &&
+                      gcut_energy_minimize(s->en, 0, &val) == GCUT_OK, "I+II move");
+            CHECK(!(val < E - 1e-6 * (1 + fabs(E))),
+                  "I+II it %d: converged at %g, expansion on %d gives %g", it, E, alpha, val);
+        }
+        free(lab); free(nw); free(act);
+        gcut_scene_free(s);
+        free_images(&d);
+    }
+    printf("runs to convergence: %ld, none improvable by one more expansion\n", runs);
+}
+
 /* ---- 4. random-dot stereograms ------------------------------------------------------- */
 /* reference view 0 with planes at 0 (background), 4 and 8; view k at offset off[k] */
 static void rds(scene_def *d, int *truth, unsigned char *vis)
@@ -1020,6 +1091,7 @@ int main(int argc, char **argv)
     test_kz2_moves(n);
     test_mc_moves(n);
     test_runs(n / 3 + 1);
+    test_convergence(n / 3 + 1);
     test_m12_moves(n / 2 + 1);
     test_m12_runs(n / 6 + 1);
     test_rds();
