@@ -531,7 +531,7 @@ static void note_exact(gcut_energy *e, const double *t, int n, double sabs)
 /* The excess of a pair forgiven as rounding: none when the sums are exact. */
 static double excess_tolerance(const gcut_energy *e, const pair_t *p)
 {
-    if (e->pint && e->psum < 9007199254740992.0) return 0.0; /* 2^53 */
+    if (e->pint && e->psum < GCUT_EXACT_LIMIT) return 0.0;
     return e->tol * p->babs;
 }
 

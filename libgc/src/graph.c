@@ -638,7 +638,7 @@ static gcut_status reserve_edges(gcut_graph *g, size_t k, const char *what)
 /* The two arcs of edge e = (i, i + delta) with capacities c, r (EDGE form:
  * prepended to the arc lists of i and i + delta), and its caller capacity. */
 static void arc_pair_put(gcut__arc *arcs, gcut__node *nodes, double *ecap, gcut_index e,
-                     gcut_index i, gcut_index delta, double c, double r)
+                         gcut_index i, gcut_index delta, double c, double r)
 {
     gcut_index j = i + delta, a = 2 * e;
     arcs[a].head = j;
@@ -830,11 +830,10 @@ static double grid_mul(double w, double sc)
     /* a zero factor cancels an infinite weight but not a negative or NaN one:
      * those stay visible to the caller's check */
     if (sc == 0) return w >= 0 ? 0 : w;
-    return w == 0 ? 0 : w * sc;
+    if (w == 0) return 0; /* also for an infinite scale */
+    return w * sc + 0.0;  /* + 0.0: a tiny negative weight whose product underflows
+                             to -0 gives 0 */
 }
-
-/* A scale for which grid_mul(w, s) == w * s + 0.0 for every w: finite and > 0. */
-static int plain_scale(double s) { return s > 0 && s < GCUT_INF; }
 
 /* The two entry points share this.  Capacities of offset k at position p:
  *   per-offset arrays (shared == 0): cap[k*n + p], rev[k*n + p] (rev NULL: cap);
@@ -913,23 +912,10 @@ static gcut_status grid_edges(gcut_graph *g, const char *what, gcut_index first,
                 if (rev != NULL) rp = rev + base + (size_t)row;
                 else { rp = cp; rstep = cstep; }
                 /* branch-free scan of a row; the exact culprit is found below */
-                if (!skip && cstep == 1 && plain_scale(sk) &&
-                    (rp == cp ? rk == sk : rstep == 1 && plain_scale(rk))) {
-                    /* contiguous weights, finite positive scales: w * s is negative or
-                     * NaN only if w is (a negative w whose product underflows to -0
-                     * is flagged here and then found harmless by the exact check) */
-                    if (rp == cp) {
-                        for (x = b.lo[2]; x < b.hi[2]; x++) bad |= !(cp[x] >= 0);
-                    } else {
-                        for (x = b.lo[2]; x < b.hi[2]; x++)
-                            bad |= !(cp[x] >= 0) | !(rp[x] >= 0);
-                    }
-                } else {
-                    for (x = b.lo[2]; x < b.hi[2]; x++) {
-                        double c = grid_mul(cp[x * cstep], sk), r = grid_mul(rp[x * rstep], rk);
-                        bad |= !(c >= 0) | !(r >= 0);
-                        cnt += !(c == 0 && r == 0);
-                    }
+                for (x = b.lo[2]; x < b.hi[2]; x++) {
+                    double c = grid_mul(cp[x * cstep], sk), r = grid_mul(rp[x * rstep], rk);
+                    bad |= !(c >= 0) | !(r >= 0);
+                    cnt += !(c == 0 && r == 0);
                 }
                 if (all_int && !bad)
                     for (x = b.lo[2]; x < b.hi[2]; x++) {
@@ -999,18 +985,9 @@ static gcut_status grid_edges(gcut_graph *g, const char *what, gcut_index first,
                     e = g->n_edges;
                     continue;
                 }
-                if (cstep == 1 && rstep == 1 && plain_scale(sk) && plain_scale(rk)) {
-                    /* the common case without grid_mul's branches: w * s + 0.0 is
-                     * grid_mul(w, s) for a finite positive s (+0.0 turns -0 into 0) */
-                    for (x = b.lo[2]; x < b.hi[2]; x++, e++)
-                        arc_pair_put(arcs, nodes, ecap, e, first + row + x, b.delta,
-                                 cp[x] * sk + 0.0, rp[x] * rk + 0.0);
-                    g->n_edges = e;
-                    continue;
-                }
                 for (x = b.lo[2]; x < b.hi[2]; x++, e++)
                     arc_pair_put(arcs, nodes, ecap, e, first + row + x, b.delta,
-                             grid_mul(cp[x * cstep], sk), grid_mul(rp[x * rstep], rk));
+                                 grid_mul(cp[x * cstep], sk), grid_mul(rp[x * rstep], rk));
                 g->n_edges = e;
             }
     }
@@ -1369,7 +1346,7 @@ gcut_status gcut__graph_solved_as(gcut_graph *g, gcut_status st)
     /* integer capacities: the finite terminal capacities bound the flow (checked
      * as they are added) unless both terminals have infinite t-links; then only
      * the flow itself tells whether every partial sum stayed below 2^53 */
-    if (st == GCUT_OK && g->all_int && (g->flow >= GCUT_EXACT_LIMIT || -g->flow >= GCUT_EXACT_LIMIT))
+    if (st == GCUT_OK && g->all_int && fabs(g->flow) >= GCUT_EXACT_LIMIT)
         return gcut__fail(g->errmsg, GCUT_EOVERFLOW,
                           "maxflow: integer capacities, but the flow %.17g reached 2^53: it may "
                           "not be exact (infinite t-links on both sides leave it unbounded by the "

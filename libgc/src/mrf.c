@@ -650,8 +650,8 @@ gcut_status gcut_mrf_stat(const gcut_mrf *m, int stat, double *value)
 static double tol_of(double a, double b)
 {
     double s = fabs(a) + fabs(b);
-    if (a == floor(a) && b == floor(b) && fabs(a) < 4503599627370496.0 &&
-        fabs(b) < 4503599627370496.0)
+    if (a == floor(a) && b == floor(b) && fabs(a) < GCUT_EXACT_LIMIT / 2 &&
+        fabs(b) < GCUT_EXACT_LIMIT / 2)
         return 0.0;
     return 1e-12 * (s > 1 ? s : 1);
 }

@@ -342,9 +342,9 @@ static void range_bad_inputs(void)
                                                GCUT_GRID_SKIP_ZERO) == GCUT_OK &&
                   (size_t)gcut_graph_edge_count(g) == e0,
               "scaled: inf weight x scale 0 is capacity 0 (%s)", gcut_graph_errmsg(g));
-        /* a weight of -0 with a positive scale is capacity +0 (the branch-free path
-         * adds +0.0), a tiny negative weight whose product underflows to -0 is not
-         * "negative" (the exact check decides) */
+        /* a weight of -0 with a positive scale is capacity +0, a tiny negative weight
+         * whose product underflows is not "negative" and gives +0 (it gave -0); a zero
+         * weight times an infinite scale is 0, not NaN */
         {
             gcut_graph *h = NULL;
             double two = 2, tiny = 1e-300, f0, r0, r1;
@@ -362,6 +362,15 @@ static void range_bad_inputs(void)
                 CHECK(gcut_graph_edge_flow(h, e, &f0, &r0, &r1) == GCUT_OK && r0 == 0 && r1 == 0 &&
                           !signbit(r0) && !signbit(r1),
                       "scaled: edge %ld capacity %g / %g (want +0)", (long)e, r0, r1);
+            }
+            {
+                double inf_scale = GCUT_INF;
+                w[1] = 0;
+                CHECK(gcut_graph_add_grid_edges_scaled(h, 0, 2, shape, 1, offs, w, &inf_scale,
+                                                       NULL, 0) == GCUT_OK &&
+                          gcut_graph_edge_flow(h, 5, &f0, &r0, &r1) == GCUT_OK && r0 == 0 &&
+                          !signbit(r0),
+                      "scaled: 0 x inf scale (%s, capacity %g)", gcut_graph_errmsg(h), r0);
             }
             gcut_graph_free(h);
             w[0] = w[1] = 1;
